@@ -1,0 +1,133 @@
+"""Residence of the tip near the surface (Eqs. 6, 12, 15) and the rectangular force (Eq. 7).
+
+The tip moves as A cos(ωt) about its rest position, its lowest point at t = 0 (mod T).  It is
+'near the surface' while its distance above its lowest point, plus any extra gap s between
+that point and the sample, is at most d_c:  A [1 − cos ωt] + s ≤ d_c.  The residence time is
+the full width of that window, centred on the closest approach:
+
+    τ_res / T = (1/π) arccos(1 − (d_c − s)/A)              (Eq. 6, s = 0;  Eq. 12, A = A_f − z)
+
+It is 0 for s ≥ d_c and has no value for (d_c − s)/A > 2: then the tip never leaves the
+d_c-layer (the 'collapse' of the growth models).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from tapgrowth.errors import DomainError
+
+__all__ = [
+    "fourier_coefficients",
+    "fourier_coefficients_printed",
+    "fourier_series",
+    "rectangular_pulse",
+    "residence_fraction",
+    "residence_fraction_linear",
+    "residence_fraction_scalar",
+]
+
+
+@numba.njit(cache=True)
+def residence_fraction_scalar(amplitude: float, cutoff: float, offset: float) -> float:
+    """Compiled Eq. 6/12 for one point; returns 1.0 past the collapse, 0.0 beyond the cutoff.
+
+    Callers detect the collapse themselves with ``cutoff - offset >= 2 * amplitude``.
+    """
+    reach = cutoff - offset
+    if reach <= 0.0:
+        return 0.0
+    x = 1.0 - reach / amplitude
+    if x <= -1.0:
+        return 1.0
+    return math.acos(x) / math.pi
+
+
+def residence_fraction(amplitude: ArrayLike, cutoff_distance: float, offset: ArrayLike = 0.0,
+                       *, clip: bool = False) -> NDArray:
+    """τ_res/T (Eqs. 6 and 12): (1/π) arccos(1 − (d_c − s)/A), in [0, 1].
+
+    ``amplitude`` A [m] (A_f in Eq. 6, A_f − z_{k−1} in Eq. 12), ``cutoff_distance`` d_c [m],
+    ``offset`` s ≥ 0 [m] an extra gap below the lowest point of the tip (0 in the paper).
+    Raises :class:`DomainError` where A ≤ (d_c − s)/2 (the arccos has no value: the tip stays
+    within d_c for the whole cycle) unless ``clip``, which returns 1 there.
+    """
+    a = np.asarray(amplitude, dtype=float)
+    s = np.asarray(offset, dtype=float)
+    if np.any(a <= 0):
+        raise DomainError("residence_fraction: amplitude must be > 0")
+    reach = cutoff_distance - s
+    x = 1.0 - reach / a
+    if not clip and np.any(x < -1.0):
+        bad = float(np.atleast_1d(a)[np.argmin(np.atleast_1d(x))])
+        raise DomainError(
+            f"residence_fraction: amplitude {bad:.4g} m ≤ (d_c − s)/2: arccos(1 − d_c/A) has no "
+            "value, the tip stays within d_c for the whole cycle (collapse)"
+        )
+    out = np.arccos(np.clip(x, -1.0, 1.0)) / np.pi
+    return np.where(reach <= 0, 0.0, out)
+
+
+def residence_fraction_linear(z: ArrayLike, free_amplitude: float,
+                              cutoff_distance: float) -> NDArray:
+    """First-order expansion of Eq. 12 in z/A_f, Eq. 15 (and A2):
+
+    τ_res/T ≈ (1/π) sqrt(2 d_c/A_f) (1 + z/(2A_f)),
+
+    valid for d_c ≪ A_f and |z| ≪ A_f; the next terms are O((d_c/A_f)^{3/2}) (the x/12 of
+    arccos(1 − x) = sqrt(2x)(1 + x/12 + ...)) and O(z²/A_f²).  Eq. 15 prints '2d' for 2d_c.
+    """
+    z = np.asarray(z, dtype=float)
+    return np.sqrt(2.0 * cutoff_distance / free_amplitude) / np.pi * (1.0 + z / (2 * free_amplitude))
+
+
+def rectangular_pulse(t: ArrayLike, period: float, residence_time: float) -> NDArray:
+    """The periodic rectangular function of Fig. 6(a): 1 within τ_res/2 of each closest
+    approach (t = 0 mod T), 0 elsewhere."""
+    t = np.asarray(t, dtype=float)
+    phase = np.mod(t + period / 2.0, period) - period / 2.0
+    return (np.abs(phase) <= residence_time / 2.0).astype(float)
+
+
+def fourier_coefficients(residence_fraction: float, n_terms: int) -> NDArray:
+    """Cosine coefficients [c_0, c_1, ..., c_N] of the rectangular pulse centred on the
+    closest approach (what Eq. 7 should read):
+
+    f(t) = τ_res/T + Σ_{n≥1} (2/(π n)) sin(n ω τ_res / 2) cos(n ω t).
+
+    The pulse is even in t, so it has no sine terms.
+    """
+    n = np.arange(1, n_terms + 1)
+    c = np.empty(n_terms + 1)
+    c[0] = residence_fraction
+    c[1:] = 2.0 / (np.pi * n) * np.sin(n * np.pi * residence_fraction)
+    return c
+
+
+def fourier_coefficients_printed(residence_fraction: float, n_terms: int) -> NDArray:
+    """The cosine coefficients of Eq. 7 as printed: (1/(π n)) sin(n ω τ_res).
+
+    They are the cosine half of a pulse on [0, τ_res] (not centred), whose sine terms
+    (1/(π n))(1 − cos n ω τ_res) sin(n ω t) the paper drops; the printed series therefore does
+    not converge to the rectangular pulse (see docs/paper-notes.md, test_residence.py).
+    """
+    n = np.arange(1, n_terms + 1)
+    c = np.empty(n_terms + 1)
+    c[0] = residence_fraction
+    c[1:] = 1.0 / (np.pi * n) * np.sin(2.0 * n * np.pi * residence_fraction)
+    return c
+
+
+def fourier_series(t: ArrayLike, period: float, coefficients: ArrayLike) -> NDArray:
+    """Evaluate c_0 + Σ c_n cos(2π n t / T) (Eq. 7 with the given coefficients)."""
+    t = np.asarray(t, dtype=float)
+    c = np.asarray(coefficients, dtype=float)
+    n = np.arange(1, c.size)
+    out = np.full(t.shape, c[0])
+    if n.size:
+        out = out + np.cos(2 * np.pi * np.multiply.outer(t, n) / period) @ c[1:]
+    return out

@@ -1,0 +1,94 @@
+"""The polymer's local response (Sec. III.C, Eqs. 8-11) and the modulus estimates of Sec. IV."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "compliance_from_modulus",
+    "creep_compliance",
+    "cylinder_stiffness",
+    "hereditary_height",
+    "modulus_from_product",
+    "sls_creep_compliance",
+    "step_response_height",
+]
+
+
+def compliance_from_modulus(modulus: float, diameter: float) -> float:
+    """Mechanical susceptibility J_0 = 1/(G_0 Φ) [m/N], Eq. 8.
+
+    With G_0 = 1e8 Pa and Φ = 10 nm: k_0 = G_0 Φ = 1 N/m, J_0 = 1 m/N (Sec. III.C).
+    """
+    return 1.0 / (modulus * diameter)
+
+
+def modulus_from_product(j0_fext: float, force: float, diameter: float) -> float:
+    """Modulus G [Pa] from the fitted product J0·F_ext [m], the force F_ext [N] and the
+    contact diameter Φ [m] (Sec. IV): J0 = (J0·F_ext)/F_ext, G = 1/(J0 Φ) = F_ext/((J0·F_ext) Φ).
+
+    The paper's example (J0·F_ext = 5-10 nm, F_ext = 2 nN, Φ = 2R = 20 nm) gives 2e7-1e7 Pa
+    with this formula, not the printed 1e8-5e7 Pa (see paper_checks).
+    """
+    return force / (j0_fext * diameter)
+
+
+def cylinder_stiffness(modulus: float, diameter: float, height: ArrayLike) -> dict[str, NDArray]:
+    """The two stiffness scalings of a cylindrical protuberance (Sec. IV, Fig. 5) [N/m].
+
+    ``"short"``: G Φ (height ≪ Φ, the local-contact estimate of Eq. 8);
+    ``"tall"``: G Φ²/h (a column of height h).  They cross at h = Φ: 'with Φ = 20 nm, a change of
+    the local stiffness becomes significant for heights larger than 20 nm'.
+    """
+    h = np.asarray(height, dtype=float)
+    with np.errstate(divide="ignore"):
+        tall = modulus * diameter**2 / h
+    return {"short": np.full(h.shape, modulus * diameter), "tall": tall}
+
+
+def creep_compliance(t: ArrayLike, compliance: float, relaxation_time: float) -> NDArray:
+    """Creep function J(t) = J_0 [1 − exp(−t/τ_N)] for t ≥ 0, 0 before [m/N], Eq. 9
+    (a Kelvin-Voigt solid)."""
+    t = np.asarray(t, dtype=float)
+    return np.where(t >= 0, compliance * -np.expm1(-np.clip(t, 0, None) / relaxation_time), 0.0)
+
+
+def sls_creep_compliance(t: ArrayLike, glassy_compliance: float, equilibrium_compliance: float,
+                         relaxation_time: float) -> NDArray:
+    """Standard linear solid creep: J(t) = J_g + (J_e − J_g)(1 − exp(−t/τ)) for t ≥ 0 [m/N].
+
+    J_g = 0 recovers Eq. 9 with J_0 = J_e.
+    """
+    t = np.asarray(t, dtype=float)
+    tp = np.clip(t, 0, None)
+    val = glassy_compliance + (equilibrium_compliance - glassy_compliance) * -np.expm1(
+        -tp / relaxation_time)
+    return np.where(t >= 0, val, 0.0)
+
+
+def step_response_height(t: ArrayLike, j0_fext: float, residence_fraction: float,
+                         relaxation_time: float) -> NDArray:
+    """Height under a constant static force F_ext τ_res/T switched on at t = 0 [m], Eq. 11:
+
+    h(t) = J_0 F_ext (τ_res/T) [1 − exp(−t/τ_N)].
+    """
+    return creep_compliance(t, j0_fext * residence_fraction, relaxation_time)
+
+
+def hereditary_height(t: ArrayLike, force: Callable[[NDArray], NDArray],
+                      creep: Callable[[NDArray], NDArray]) -> NDArray:
+    """Boltzmann superposition, Eq. 10: h(t) = ∫_{-∞}^t J(t − t') dF/dt'(t') dt' [m].
+
+    Evaluated on the grid ``t`` (uniform, starting where F is still 0) as a discrete sum over the
+    force increments, h(t_i) = Σ_{j≤i} J(t_i − t_j) ΔF_j; exact for a piecewise-constant force
+    switched at the grid points.  A reference for the compiled models, not a fast path.
+    """
+    t = np.asarray(t, dtype=float)
+    f = np.asarray(force(t), dtype=float)
+    df = np.diff(f, prepend=0.0)
+    lag = t[:, None] - t[None, :]
+    kernel = np.where(lag >= 0, creep(np.clip(lag, 0, None)), 0.0)
+    return kernel @ df
