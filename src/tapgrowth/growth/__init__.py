@@ -1,0 +1,255 @@
+"""Growth models: the cycle map (Eqs. 12-14), the continuous Kelvin-Voigt model (Eqs. 9-10 with
+Eq. 12) and the linearized solution (Eqs. 15-16, A9-A11), all returning :class:`GrowthResult`.
+
+>>> from tapgrowth import GrowthParameters
+>>> from tapgrowth.growth import simulate
+>>> r = simulate(GrowthParameters(), model="kv")
+>>> 4e-9 < r.summary.min_amplitude < 10e-9
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from tapgrowth.growth.continuous import run_continuous
+from tapgrowth.growth.cyclemap import READINGS, run_map
+from tapgrowth.growth.linear import (
+    a9_height,
+    a9_variant_z,
+    a10_z,
+    a11_z,
+    coefficients,
+    eq16_height,
+    p_from_j0fext,
+)
+from tapgrowth.growth.result import GrowthResult, GrowthSummary, summarize
+from tapgrowth.growth.source import CONTINUATIONS, STATIC_FORCES, evaluate_source
+from tapgrowth.params import GrowthParameters
+
+__all__ = [
+    "MODELS",
+    "GrowthModel",
+    "GrowthResult",
+    "GrowthSummary",
+    "a9_height",
+    "a9_variant_z",
+    "a10_z",
+    "a11_z",
+    "coefficients",
+    "eq16_height",
+    "p_from_j0fext",
+    "simulate",
+]
+
+Reading = Literal["literal", "elapsed", "kelvin-voigt"]
+StaticForce = Literal["rectangular", "exact", "linearized"]
+Continuation = Literal["physical", "printed"]
+OnCollapse = Literal["stop", "saturate"]
+
+MAX_CYCLES = 50_000_000
+
+
+@dataclass(frozen=True)
+class GrowthModel:
+    """A registered growth model: its name, what it implements, the options it takes."""
+
+    name: str
+    title: str
+    equations: str
+    options: tuple[str, ...]
+    run: Callable[..., GrowthResult]
+
+
+def _common(params: GrowthParameters, static_force: str, continuation: str) -> dict[str, Any]:
+    if static_force not in STATIC_FORCES:
+        raise ValueError(f"static_force = {static_force!r}: must be one of {list(STATIC_FORCES)}")
+    if continuation not in CONTINUATIONS:
+        raise ValueError(f"continuation = {continuation!r}: must be one of {list(CONTINUATIONS)}")
+    tip, pol = params.tip, params.polymer
+    gain = pol.compliance_for(tip) if static_force == "exact" else pol.j0_fext
+    return {
+        "free_amplitude": params.experiment.free_amplitude,
+        "cutoff": tip.cutoff_distance,
+        "contact": tip.contact_distance,
+        "hamaker_radius": tip.hamaker_constant * tip.tip_radius,
+        "gain": gain,
+        "static_mode": STATIC_FORCES[static_force],
+        "continuation": CONTINUATIONS[continuation],
+    }
+
+
+def _n_cycles(params: GrowthParameters) -> tuple[int, bool]:
+    exp = params.experiment
+    duration = exp.max_duration()
+    n = math.ceil(duration / params.cantilever.period - 1e-9)
+    if n < 1:
+        raise ValueError(f"duration = {duration!r} s is shorter than one drive period")
+    if n > MAX_CYCLES:
+        raise ValueError(f"duration = {duration!r} s is {n} cycles, more than {MAX_CYCLES}")
+    return n, exp.duration is None
+
+
+def _initial_rate(params: GrowthParameters, c: dict[str, Any]) -> float:
+    _, _, src, _ = evaluate_source(0.0, c["free_amplitude"], c["cutoff"], c["contact"],
+                                   c["hamaker_radius"], c["gain"], c["static_mode"],
+                                   c["continuation"])
+    return src / params.polymer.relaxation_time
+
+
+def _finish(params: GrowthParameters, model: str, options: dict[str, Any], t: np.ndarray,
+            h: np.ndarray, z: np.ndarray, amp: np.ndarray, phi: np.ndarray, rate0: float,
+            collapse_time: float, collapse_cycle: int) -> GrowthResult:
+    from tapgrowth import __version__
+
+    piezo = params.experiment.piezo_velocity * t
+    collapsed = collapse_cycle >= 0
+    summary = summarize(t, amp, z, params.experiment.free_amplitude, rate0, collapsed,
+                        collapse_time, collapse_cycle)
+    arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (t, piezo, h, z, amp, phi)]
+    for a in arrays:
+        a.setflags(write=False)
+    return GrowthResult(*arrays, parameters=params, model=model, options=options,
+                        summary=summary, version=__version__)
+
+
+def _check_collapse_option(on_collapse: str) -> bool:
+    if on_collapse not in ("stop", "saturate"):
+        raise ValueError(f"on_collapse = {on_collapse!r}: must be 'stop' or 'saturate'")
+    return on_collapse == "saturate"
+
+
+def simulate_map(params: GrowthParameters, *, reading: Reading = "elapsed",
+                 static_force: StaticForce = "rectangular",
+                 continuation: Continuation = "physical",
+                 on_collapse: OnCollapse = "stop") -> GrowthResult:
+    """The cycle-by-cycle map of Eqs. 12-14 (see :mod:`tapgrowth.growth.cyclemap`)."""
+    if reading not in READINGS:
+        raise ValueError(f"reading = {reading!r}: must be one of {list(READINGS)}")
+    saturate = _check_collapse_option(on_collapse)
+    c = _common(params, static_force, continuation)
+    n_max, stop = _n_cycles(params)
+    T = params.cantilever.period
+    tau = params.polymer.relaxation_time
+    n, h, z, amp, phi, kc = run_map(n_max, T, tau, params.experiment.piezo_velocity,
+                                    c["free_amplitude"], c["cutoff"], c["contact"],
+                                    c["hamaker_radius"], c["gain"], c["static_mode"],
+                                    c["continuation"], READINGS[reading], stop, saturate)
+    sl = slice(0, n + 1)
+    t = np.arange(n + 1) * T
+    # dh/dt at 0+: the map's first increment over one period
+    rate0 = float(h[1] / T) if n >= 1 else _initial_rate(params, c)
+    opts = {"reading": reading, "static_force": static_force, "continuation": continuation,
+            "on_collapse": on_collapse}
+    return _finish(params, "map", opts, t, h[sl], z[sl], amp[sl], phi[sl], rate0,
+                   kc * T if kc >= 0 else math.nan, int(kc))
+
+
+def simulate_continuous(params: GrowthParameters, *, static_force: StaticForce = "rectangular",
+                        continuation: Continuation = "physical",
+                        on_collapse: OnCollapse = "stop",
+                        steps_per_cycle: int = 1) -> GrowthResult:
+    """The Kelvin-Voigt equation with the exact residence time
+    (see :mod:`tapgrowth.growth.continuous`)."""
+    if steps_per_cycle < 1:
+        raise ValueError(f"steps_per_cycle = {steps_per_cycle!r}: must be ≥ 1")
+    saturate = _check_collapse_option(on_collapse)
+    c = _common(params, static_force, continuation)
+    n_max, stop = _n_cycles(params)
+    T = params.cantilever.period
+    n, t, h, z, amp, phi, tc = run_continuous(
+        n_max, int(steps_per_cycle), T, params.polymer.relaxation_time,
+        params.experiment.piezo_velocity, c["free_amplitude"], c["cutoff"], c["contact"],
+        c["hamaker_radius"], c["gain"], c["static_mode"], c["continuation"], stop, saturate)
+    sl = slice(0, n + 1)
+    kc = int(math.floor(tc / T)) + 1 if tc >= 0 else -1
+    opts = {"static_force": static_force, "continuation": continuation,
+            "on_collapse": on_collapse, "steps_per_cycle": steps_per_cycle}
+    return _finish(params, "kv", opts, t[sl], h[sl], z[sl], amp[sl], phi[sl],
+                   _initial_rate(params, c), tc if tc >= 0 else math.nan, kc)
+
+
+def simulate_linear(params: GrowthParameters, *, variant: Literal["a9", "eq16"] = "a9",
+                    on_collapse: OnCollapse = "stop") -> GrowthResult:
+    """The linearized solution: Eq. A9/A10 (``variant="a9"``) or Eq. 16 (``"eq16"``,
+    constant residence time).  Sampled once per cycle like the other models.
+
+    The solution is valid while c = P/(2A_f) < 1; for c ≥ 1, β_e ≤ 0 and h grows
+    exponentially (the linear avalanche): it is flagged as a collapse where A reaches d_c/2.
+    """
+    saturate = _check_collapse_option(on_collapse)
+    if variant not in ("a9", "eq16"):
+        raise ValueError(f"variant = {variant!r}: must be 'a9' or 'eq16'")
+    n_max, stop = _n_cycles(params)
+    T = params.cantilever.period
+    exp, tip, pol = params.experiment, params.tip, params.polymer
+    af, vp, dc = exp.free_amplitude, exp.piezo_velocity, tip.cutoff_distance
+    beta = 1.0 / pol.relaxation_time
+    p = p_from_j0fext(pol.j0_fext, dc)
+    t = np.arange(n_max + 1) * T
+    if variant == "a9":
+        h = a9_height(t, p, beta, af, vp)
+        co = coefficients(p, beta, af, vp)
+        rate0 = co.s_e * co.beta_e - co.c * co.beta / co.beta_e * vp
+    else:
+        h = eq16_height(t, pol.j0_fext, dc, af, pol.relaxation_time)
+        rate0 = p / math.sqrt(af) * beta
+    z = h - vp * t
+    amp = np.where(z > 0, af - z, af)
+    phi = np.clip(np.sqrt(2 * dc / af) / np.pi * (1 + z / (2 * af)), 0.0, 1.0)
+    n = n_max
+    kc = -1
+    bad = np.flatnonzero(~np.isfinite(amp) | (amp <= dc / 2))
+    if bad.size:
+        kc = int(bad[0])
+        if not saturate:
+            n = kc
+        amp = np.where(np.isfinite(amp), np.maximum(amp, dc / 2), dc / 2)
+        phi = np.where(amp <= dc / 2, 1.0, phi)
+    if stop:
+        pos = np.flatnonzero(z[: n + 1] > 0)
+        if pos.size:
+            rec = np.flatnonzero(z[pos[0]: n + 1] <= 0)
+            if rec.size:
+                n = min(n, int(pos[0] + rec[0]))
+    sl = slice(0, n + 1)
+    opts = {"variant": variant, "on_collapse": on_collapse}
+    return _finish(params, "linear", opts, t[sl], h[sl], z[sl], amp[sl], phi[sl], rate0,
+                   kc * T if kc >= 0 else math.nan, kc)
+
+
+MODELS: dict[str, GrowthModel] = {
+    "map": GrowthModel("map", "cycle-by-cycle map", "Eqs. 12-14",
+                       ("reading", "static_force", "continuation", "on_collapse"), simulate_map),
+    "kv": GrowthModel("kv", "continuous Kelvin-Voigt model, exact residence time",
+                      "Eqs. 9-10 with Eq. 12",
+                      ("static_force", "continuation", "on_collapse", "steps_per_cycle"),
+                      simulate_continuous),
+    "linear": GrowthModel("linear", "linearized analytical solution", "Eqs. 15-16, A9-A10",
+                          ("variant", "on_collapse"), simulate_linear),
+}
+
+
+def simulate(params: GrowthParameters | None = None, model: str = "kv",
+             **options: Any) -> GrowthResult:
+    """Run growth model ``model`` (``"map"``, ``"kv"``, ``"linear"``) on ``params``.
+
+    Options by model: see :data:`MODELS` (``reading`` for the map; ``static_force``,
+    ``continuation``, ``on_collapse`` for map and kv; ``steps_per_cycle`` for kv; ``variant``
+    for linear).  An option a model does not take raises ValueError.
+    """
+    if params is None:
+        params = GrowthParameters()
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {list(MODELS)}")
+    m = MODELS[model]
+    unknown = set(options) - set(m.options)
+    if unknown:
+        raise ValueError(f"model {model!r} takes no option {sorted(unknown)}; it takes "
+                         f"{list(m.options)}")
+    return m.run(params, **options)

@@ -1,0 +1,89 @@
+"""The cycle-by-cycle map of Eqs. 12-14, in three readings of Eq. 13.
+
+At cycle k = 1, 2, ... (Eqs. 12-14):
+
+    z_{k−1} = h_{k−1} − (k−1) v_p T                           (Eq. 14 at k−1)
+    τ_res^k/T = (1/π) arccos(1 − d_c/(A_f − z_{k−1}))          (Eq. 12)
+    S_k = J0 F_ext τ_res^k/T                                   (static part of Eq. 7)
+    h_k = h_{k−1} + dh_k,   z_k = h_k − k v_p T                (Eq. 14)
+
+with dh_k by ``reading``:
+
+* ``literal``: Eq. 13 as printed, dh_k = (T/τ_N) S_k exp(−τ_res^k/τ_N).  Since τ_res ≪ τ_N the
+  exponential is ≈ 1 and h grows by ≈ S_k T/τ_N every cycle without bound.
+* ``elapsed``: the exponent read as exp(−kT/τ_N): dh_k = T dh/dt of Eq. 11 at t = kT, with
+  the source updated every cycle.  Σ_k dh_k → S for a constant source, as Eq. 11 requires.
+* ``kelvin-voigt``: the exact solution over one cycle of τ_N dh/dt + h = S_k with S_k held
+  constant: dh_k = (S_k − h_{k−1})(1 − exp(−T/τ_N)).
+
+The line under Eq. 12 prints z_{k−1} = h_{k−1} − k v_p T, which contradicts Eq. 14 and its own
+'equivalently z_{k−1} = z_{k−2} + dh_{k−1} − v_p T'; the map uses Eq. 14 (the difference is one
+v_p T = 1.4 pm per cycle at 400 nm/s).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from tapgrowth.growth.source import evaluate_source
+
+__all__ = ["READINGS", "run_map"]
+
+READINGS = {"literal": 0, "elapsed": 1, "kelvin-voigt": 2}
+
+
+@numba.njit(cache=True)
+def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity: float,
+            free_amplitude: float, cutoff: float, contact: float, hamaker_radius: float,
+            gain: float, static_mode: int, continuation: int, reading: int,
+            stop_at_recovery: bool, saturate: bool):  # pragma: no cover - compiled
+    """Iterate the map for at most ``n_cycles`` cycles; the whole loop is compiled.
+
+    Returns ``(n, h, z, amp, phi, collapse_cycle)``: the arrays hold n + 1 valid samples
+    (index k = state after cycle k), collapse_cycle = −1 if no collapse.
+    """
+    h = np.zeros(n_cycles + 1)
+    z = np.zeros(n_cycles + 1)
+    amp = np.zeros(n_cycles + 1)
+    phi = np.zeros(n_cycles + 1)
+    a0, p0, _, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius, gain,
+                                    static_mode, continuation)
+    amp[0] = a0
+    phi[0] = p0
+    ratio = period / relaxation_time
+    decay = -math.expm1(-ratio)  # 1 − exp(−T/τN)
+    step = piezo_velocity * period
+    collapse_cycle = -1
+    if c0:
+        return 0, h, z, amp, phi, 0
+    positive = False
+    n = n_cycles
+    for k in range(1, n_cycles + 1):
+        _, ph, src, _ = evaluate_source(z[k - 1], free_amplitude, cutoff, contact,
+                                        hamaker_radius, gain, static_mode, continuation)
+        if reading == 0:
+            dh = ratio * src * math.exp(-ph * ratio)
+        elif reading == 1:
+            dh = ratio * src * math.exp(-k * ratio)
+        else:
+            dh = (src - h[k - 1]) * decay
+        h[k] = h[k - 1] + dh
+        z[k] = h[k] - k * step
+        a, p, _, col = evaluate_source(z[k], free_amplitude, cutoff, contact, hamaker_radius,
+                                       gain, static_mode, continuation)
+        amp[k] = a
+        phi[k] = p
+        if col and collapse_cycle < 0:
+            collapse_cycle = k
+            if not saturate:
+                n = k
+                break
+        if z[k] > 0.0:
+            positive = True
+        elif stop_at_recovery and positive:
+            n = k
+            break
+    return n, h, z, amp, phi, collapse_cycle
