@@ -61,14 +61,25 @@ def parse_quantity(text: str | float | int, si_unit: str, *, name: str = "value"
             except Exception as exc:
                 raise UnitError(f"{name}: cannot read {s!r} as a quantity ({exc})") from None
             try:
-                value = float(q.to(si_unit or "dimensionless").magnitude)
+                factor = float(ureg.Quantity(1.0, q.units).to(si_unit or "dimensionless").m)
             except Exception:
                 raise UnitError(
                     f"{name}: {s!r} is not a quantity in {si_unit or 'dimensionless'} units"
                 ) from None
+            value = _scaled(float(q.magnitude), factor)
     if not math.isfinite(value):
         raise UnitError(f"{name}: {text!r} is not finite")
     return value
+
+
+def _scaled(magnitude: float, factor: float) -> float:
+    """magnitude × factor, dividing by 1/factor when that is an integer (3 nm → 3e-09 exactly,
+    not 3.0000000000000004e-09)."""
+    if 0 < abs(factor) < 1:
+        inv = 1.0 / factor
+        if abs(inv - round(inv)) <= 1e-9 * abs(inv):
+            return magnitude / round(inv)
+    return magnitude * factor
 
 
 @functools.lru_cache(maxsize=256)

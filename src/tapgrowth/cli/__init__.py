@@ -7,6 +7,7 @@ stays fast and matplotlib is loaded only by commands that plot.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from typing import Any
 
 import click

@@ -36,7 +36,7 @@ class Quantity(click.ParamType):
         try:
             return parse_quantity(str(value), self.si_unit, name=name)
         except UnitError as exc:
-            self.fail(str(exc), param, ctx)
+            fail(str(exc))  # one line, exit code 2
 
 
 def fail(message: str) -> None:

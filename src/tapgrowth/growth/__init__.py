@@ -153,16 +153,20 @@ def simulate_map(params: GrowthParameters, *, reading: Reading = "elapsed",
 def simulate_continuous(params: GrowthParameters, *, static_force: StaticForce = "rectangular",
                         continuation: Continuation = "physical",
                         on_collapse: OnCollapse = "stop",
-                        steps_per_cycle: int = 1) -> GrowthResult:
+                        steps_per_cycle: int = 0) -> GrowthResult:
     """The Kelvin-Voigt equation with the exact residence time
-    (see :mod:`tapgrowth.growth.continuous`)."""
-    if steps_per_cycle < 1:
-        raise ValueError(f"steps_per_cycle = {steps_per_cycle!r}: must be ≥ 1")
+    (see :mod:`tapgrowth.growth.continuous`).
+
+    ``steps_per_cycle``: 0 (default) adaptive steps of T/64 to 8T with per-cycle samples; n ≥ 1
+    fixed steps of T/n.
+    """
+    if steps_per_cycle < 0:
+        raise ValueError(f"steps_per_cycle = {steps_per_cycle!r}: must be ≥ 0 (0: adaptive)")
     saturate = _check_collapse_option(on_collapse)
     c = _common(params, static_force, continuation)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
-    n, t, h, z, amp, phi, tc = run_continuous(
+    n, t, h, z, amp, phi, tc, n_steps = run_continuous(
         n_max, int(steps_per_cycle), T, params.polymer.relaxation_time,
         params.experiment.piezo_velocity, c["free_amplitude"], c["cutoff"], c["contact"],
         c["hamaker_radius"], c["gain"], c["static_mode"], c["continuation"], stop, saturate)

@@ -49,33 +49,37 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
     z = np.zeros(n_cycles + 1)
     amp = np.zeros(n_cycles + 1)
     phi = np.zeros(n_cycles + 1)
-    a0, p0, _, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius, gain,
-                                    static_mode, continuation)
+    a0, p0, src, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius,
+                                      gain, static_mode, continuation)
     amp[0] = a0
     phi[0] = p0
     ratio = period / relaxation_time
     decay = -math.expm1(-ratio)  # 1 − exp(−T/τN)
     step = piezo_velocity * period
+    tiny = 1e-20 * free_amplitude
     collapse_cycle = -1
     if c0:
         return 0, h, z, amp, phi, 0
     positive = False
     n = n_cycles
+    ph = p0
     for k in range(1, n_cycles + 1):
-        _, ph, src, _ = evaluate_source(z[k - 1], free_amplitude, cutoff, contact,
-                                        hamaker_radius, gain, static_mode, continuation)
+        # src, ph: the source and residence of cycle k, from z_{k-1} (Eq. 12)
         if reading == 0:
             dh = ratio * src * math.exp(-ph * ratio)
         elif reading == 1:
             dh = ratio * src * math.exp(-k * ratio)
         else:
             dh = (src - h[k - 1]) * decay
-        h[k] = h[k - 1] + dh
-        z[k] = h[k] - k * step
-        a, p, _, col = evaluate_source(z[k], free_amplitude, cutoff, contact, hamaker_radius,
-                                       gain, static_mode, continuation)
+        hk = h[k - 1] + dh
+        if abs(hk) < tiny:
+            hk = 0.0  # keep out of denormal arithmetic
+        h[k] = hk
+        z[k] = hk - k * step
+        a, ph, src, col = evaluate_source(z[k], free_amplitude, cutoff, contact,
+                                          hamaker_radius, gain, static_mode, continuation)
         amp[k] = a
-        phi[k] = p
+        phi[k] = ph
         if col and collapse_cycle < 0:
             collapse_cycle = k
             if not saturate:

@@ -1,0 +1,361 @@
+"""The curve data model: what an instrument file holds once it is read (SI units).
+
+A file (:class:`CurveSet`) holds one or more curves (:class:`Curve`, e.g. the 5 repeated
+curves of a WSxM series or the pixels of a force-volume map); a curve holds segments
+(:class:`Segment`: approach, retract, or a single segment of unknown direction).
+
+Conventions
+-----------
+* Every array of a segment is in **acquisition order** (time increasing).  A WSxM retract
+  line, stored with Z increasing, is reversed on reading so that it runs as it was recorded.
+* ``piezo`` is the piezo (sample) displacement as the file gives it [m]; its sign convention
+  is the instrument's (WSxM: Z increases towards the tip).  The analysis uses only the
+  distance travelled since the start of the segment, :meth:`Segment.travel`, which is
+  sign-free.
+* ``amplitude`` is in metres once calibrated; an uncalibrated amplitude stays in volts and
+  ``amplitude_unit == "V"`` says so.  :meth:`Curve.calibrated` converts V → m with a
+  sensitivity [m/V] and records it in ``metadata.calibration``.
+* ``time`` [s] is present only where the file has it (a time channel, or a total acquisition
+  time in the header).  Without it, the analysis takes t = travel / v_p.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tapgrowth.errors import DataError
+
+__all__ = [
+    "SEGMENT_KINDS",
+    "Curve",
+    "CurveMetadata",
+    "CurveSet",
+    "Segment",
+    "estimate_noise",
+]
+
+#: Segment kinds: ``approach`` (sample moving towards the tip), ``retract`` (away), or
+#: ``unknown`` (a single monotonic sweep whose direction the file does not state).
+SEGMENT_KINDS = ("approach", "retract", "unknown")
+
+#: Fewer points than this in a segment is "too few points" for any analysis.
+MIN_POINTS = 8
+
+FloatArray = NDArray[np.float64]
+
+
+def _as_array(name: str, values: Any, n: int | None = None) -> FloatArray:
+    arr = np.ascontiguousarray(values, dtype=np.float64)
+    if arr.ndim != 1:
+        raise DataError(f"{name}: expected a 1-D array, got shape {arr.shape}")
+    if n is not None and arr.size != n:
+        raise DataError(f"{name}: {arr.size} points, expected {n}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One monotonic sweep of the piezo, arrays in acquisition order.
+
+    Attributes
+    ----------
+    kind : str
+        ``approach``, ``retract`` or ``unknown``.
+    piezo : ndarray
+        Piezo (sample) displacement [m], strictly monotonic.
+    amplitude : ndarray
+        Oscillation amplitude [m] (or [V] when ``amplitude_unit == "V"``, uncalibrated).
+    amplitude_unit : str
+        ``"m"`` or ``"V"``.
+    time : ndarray or None
+        Acquisition time [s] from the start of the segment, if known.
+    phase : ndarray or None
+        Oscillation phase [rad], if recorded.
+    deflection : ndarray or None
+        Static deflection / normal force channel, in ``deflection_unit``, if recorded.
+    deflection_unit : str
+        Unit of ``deflection`` (``"m"``, ``"N"`` or ``"V"``; empty when absent).
+    """
+
+    kind: str
+    piezo: FloatArray
+    amplitude: FloatArray
+    amplitude_unit: str = "m"
+    time: FloatArray | None = None
+    phase: FloatArray | None = None
+    deflection: FloatArray | None = None
+    deflection_unit: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in SEGMENT_KINDS:
+            raise DataError(f"segment kind {self.kind!r}: expected one of {SEGMENT_KINDS}")
+        piezo = _as_array("piezo", self.piezo)
+        n = piezo.size
+        object.__setattr__(self, "piezo", piezo)
+        object.__setattr__(self, "amplitude", _as_array("amplitude", self.amplitude, n))
+        for name in ("time", "phase", "deflection"):
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, _as_array(name, v, n))
+        if self.amplitude_unit not in ("m", "V"):
+            raise DataError(f"amplitude unit {self.amplitude_unit!r}: expected 'm' or 'V'")
+
+    @property
+    def n_points(self) -> int:
+        """Number of samples."""
+        return int(self.piezo.size)
+
+    def travel(self) -> FloatArray:
+        """Distance the piezo has travelled since the first sample, |piezo − piezo[0]| [m]."""
+        return np.abs(self.piezo - self.piezo[0])
+
+    def elapsed(self, piezo_velocity: float | None = None) -> FloatArray | None:
+        """Time since the first sample [s]: the time channel, else travel / v_p, else None."""
+        if self.time is not None:
+            return self.time - self.time[0]
+        if piezo_velocity is not None and piezo_velocity > 0:
+            return self.travel() / piezo_velocity
+        return None
+
+    def velocity(self) -> float | None:
+        """Mean piezo speed from the time channel [m/s], None without time."""
+        if self.time is None or self.time[-1] == self.time[0]:
+            return None
+        return float(abs(self.piezo[-1] - self.piezo[0]) / abs(self.time[-1] - self.time[0]))
+
+    def channels(self) -> dict[str, str]:
+        """``{channel: unit}`` of the channels present."""
+        out = {"piezo": "m", "amplitude": self.amplitude_unit}
+        if self.time is not None:
+            out["time"] = "s"
+        if self.phase is not None:
+            out["phase"] = "rad"
+        if self.deflection is not None:
+            out["deflection"] = self.deflection_unit
+        return out
+
+    def validate(self, source: str = "") -> None:
+        """Raise :class:`DataError` for NaN, too few points or a non-monotonic piezo."""
+        where = f"{source}: " if source else ""
+        if self.n_points < MIN_POINTS:
+            raise DataError(f"{where}{self.kind} segment has {self.n_points} points, "
+                            f"at least {MIN_POINTS} are needed (too few points)")
+        for name in ("piezo", "amplitude", "time", "phase", "deflection"):
+            v = getattr(self, name)
+            if v is not None and not np.all(np.isfinite(v)):
+                i = int(np.flatnonzero(~np.isfinite(v))[0])
+                raise DataError(f"{where}{self.kind} segment: {name} is NaN/inf at point {i}")
+        d = np.diff(self.piezo)
+        if not (np.all(d > 0) or np.all(d < 0)):
+            i = int(np.flatnonzero(np.sign(d) != np.sign(d[0]))[0]) if np.any(d) else 0
+            raise DataError(f"{where}{self.kind} segment: piezo displacement is not monotonic "
+                            f"(direction changes at point {i + 1})")
+
+    def scaled_amplitude(self, factor: float, unit: str) -> Segment:
+        """A copy with the amplitude multiplied by ``factor`` and labelled ``unit``."""
+        return dataclasses.replace(self, amplitude=self.amplitude * factor, amplitude_unit=unit)
+
+
+@dataclass(frozen=True)
+class CurveMetadata:
+    """What matters here about a curve, from the file header or the user (SI units).
+
+    Attributes
+    ----------
+    source : str
+        Path of the file it came from.
+    format : str
+        Reader that produced it (``tabular``, ``wsxm``, ...).
+    free_amplitude : float or None
+        Free amplitude A_f [m] (or [V] while uncalibrated), if stated.
+    piezo_velocity : float or None
+        Piezo velocity v_p [m/s], if stated or derived from the acquisition time.
+    spring_constant : float or None
+        Cantilever spring constant k [N/m].
+    resonance_frequency : float or None
+        Cantilever resonance frequency [Hz].
+    quality_factor : float or None
+        Cantilever quality factor Q [1].
+    set_point : float or None
+        Feedback set point, in ``set_point_unit``.
+    set_point_unit : str
+        Unit of the set point (as in the file).
+    sensitivity : float or None
+        Amplitude sensitivity [m/V] applied (or found in the file), None if uncalibrated.
+    calibration : tuple of str
+        What was done to the amplitude, in order (``"sign inverted"``, ``"x 12 nm/V"``).
+    header : mapping
+        The raw header entries ``{key: text}`` (for ``inspect``).
+    """
+
+    source: str = ""
+    format: str = ""
+    free_amplitude: float | None = None
+    piezo_velocity: float | None = None
+    spring_constant: float | None = None
+    resonance_frequency: float | None = None
+    quality_factor: float | None = None
+    set_point: float | None = None
+    set_point_unit: str = ""
+    sensitivity: float | None = None
+    calibration: tuple[str, ...] = ()
+    header: Mapping[str, str] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """The fields that matter, without the raw header (JSON-ready, SI)."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "header"}
+        d["calibration"] = list(self.calibration)
+        return d
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One spectroscopy curve: its segments in acquisition order and its metadata.
+
+    Attributes
+    ----------
+    index : int
+        Position of the curve in its file (0-based).
+    label : str
+        Name of the curve in the file (WSxM: "Index of this Curve"), or ``str(index)``.
+    segments : tuple of Segment
+        In acquisition order.
+    metadata : CurveMetadata
+        Header values and calibration history.
+    """
+
+    index: int
+    segments: tuple[Segment, ...]
+    metadata: CurveMetadata = field(default_factory=CurveMetadata)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "segments", tuple(self.segments))
+        if not self.segments:
+            raise DataError(f"{self.metadata.source}: curve {self.index} has no segment")
+        if not self.label:
+            object.__setattr__(self, "label", str(self.index))
+
+    @property
+    def amplitude_unit(self) -> str:
+        """``"m"`` or ``"V"`` (all segments share it)."""
+        return self.segments[0].amplitude_unit
+
+    def segment(self, kind: str) -> Segment:
+        """The first segment of ``kind``; ``retract`` falls back to a lone ``unknown`` one."""
+        for s in self.segments:
+            if s.kind == kind:
+                return s
+        if kind == "retract" and len(self.segments) == 1 and self.segments[0].kind == "unknown":
+            return self.segments[0]
+        kinds = ", ".join(s.kind for s in self.segments)
+        raise DataError(f"{self.metadata.source}: curve {self.label} has no {kind} segment "
+                        f"(segments: {kinds})")
+
+    @property
+    def retract(self) -> Segment:
+        """The retract segment (see :meth:`segment`)."""
+        return self.segment("retract")
+
+    def validate(self) -> None:
+        """Validate every segment (see :meth:`Segment.validate`)."""
+        for s in self.segments:
+            s.validate(f"{self.metadata.source} curve {self.label}")
+
+    def with_metadata(self, **changes: Any) -> Curve:
+        """A copy with metadata fields changed."""
+        return dataclasses.replace(self, metadata=dataclasses.replace(self.metadata, **changes))
+
+    def calibrated(self, sensitivity: float) -> Curve:
+        """Amplitude V → m with ``sensitivity`` [m/V]; a curve already in m is returned as is.
+
+        The free amplitude and the record of calibrations follow.
+        """
+        if not (math.isfinite(sensitivity) and sensitivity > 0):
+            raise ValueError(f"sensitivity = {sensitivity!r} m/V: must be > 0")
+        if self.amplitude_unit == "m":
+            return self
+        segs = tuple(s.scaled_amplitude(sensitivity, "m") for s in self.segments)
+        md = self.metadata
+        a_f = md.free_amplitude * sensitivity if md.free_amplitude is not None else None
+        note = f"x {sensitivity * 1e9:.6g} nm/V"
+        return dataclasses.replace(self, segments=segs, metadata=dataclasses.replace(
+            md, free_amplitude=a_f, sensitivity=sensitivity, calibration=(*md.calibration, note)))
+
+    def inverted(self) -> Curve:
+        """The amplitude with its sign changed (a channel recorded inverted)."""
+        segs = tuple(s.scaled_amplitude(-1.0, s.amplitude_unit) for s in self.segments)
+        md = self.metadata
+        a_f = -md.free_amplitude if md.free_amplitude is not None else None
+        return dataclasses.replace(self, segments=segs, metadata=dataclasses.replace(
+            md, free_amplitude=a_f, calibration=(*md.calibration, "sign inverted")))
+
+
+@dataclass(frozen=True)
+class CurveSet:
+    """Everything read from one file: its curves and the file-level header.
+
+    Attributes
+    ----------
+    source : str
+        Path of the file.
+    format : str
+        Reader name.
+    curves : tuple of Curve
+        In file order.
+    header : mapping
+        File-level header entries ``{key: text}``.
+    """
+
+    source: str
+    format: str
+    curves: tuple[Curve, ...]
+    header: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "curves", tuple(self.curves))
+        if not self.curves:
+            raise DataError(f"{self.source}: no curve found")
+
+    def __len__(self) -> int:
+        return len(self.curves)
+
+    def __iter__(self) -> Iterator[Curve]:
+        return iter(self.curves)
+
+    def __getitem__(self, i: int) -> Curve:
+        return self.curves[i]
+
+    def map(self, func: Any) -> CurveSet:
+        """A copy with ``func(curve)`` applied to every curve."""
+        return dataclasses.replace(self, curves=tuple(func(c) for c in self.curves))
+
+    def calibrated(self, sensitivity: float) -> CurveSet:
+        """Every curve calibrated V → m (see :meth:`Curve.calibrated`)."""
+        return self.map(lambda c: c.calibrated(sensitivity))
+
+    def with_metadata(self, **changes: Any) -> CurveSet:
+        """Every curve with metadata fields changed (e.g. ``piezo_velocity=4e-7``)."""
+        return self.map(lambda c: c.with_metadata(**changes))
+
+
+def estimate_noise(y: FloatArray) -> float:
+    """Robust white-noise standard deviation of a smooth signal plus noise.
+
+    From the median absolute second difference: for white noise of s.d. σ the second
+    difference has s.d. σ√6; the median absolute deviation is 0.6745 s.d. for Gaussian noise.
+    Smooth trends (curvature small over three samples) do not contribute.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    if y.size < 4:
+        return float("nan")
+    d2 = np.diff(y, 2)
+    mad = float(np.median(np.abs(d2 - np.median(d2))))
+    return mad / 0.6745 / math.sqrt(6.0)

@@ -1,0 +1,244 @@
+"""Growth rates from retract curves, as in Fig. 4 of the paper.
+
+"The growth rates are given by the fitted straight line at the beginning of the abrupt
+decrease of the oscillating amplitude" (Fig. 4); "slopes can be extracted and multiplied by
+the piezoactuator velocity to give the rates at which the amplitude varies" (Sec. II.B).
+
+Procedure (:func:`growth_rate`), on the retract segment in acquisition order, with x the
+piezo travel since the start of the retraction and A the amplitude:
+
+1. Noise σ of A: robust, from the median absolute second difference
+   (:func:`~tapgrowth.analysis.curves.estimate_noise`), floored at the quantisation step/√12.
+2. Structure on a running median of 5 points: the global minimum of A (``i_min``) and the
+   highest level before it (``A_ref``, at ``i_peak``).  The drop is ``A_ref − A_min``.
+3. **No growth event** when the drop is below ``min_drop_sigma`` σ (8) or below
+   ``min_drop_fraction`` (1 %) of ``A_ref``, or when the amplitude before the drop is not above
+   the noise (the tip already at zero amplitude).
+4. Onset ``i0``: the last point before the amplitude first falls more than
+   max(3σ, 5 % of the drop) below ``A_ref``.
+5. Window: from ``i0``, the longest stretch (at least ``min_points`` = 4 points, ending before
+   half of the drop) on which a straight line fits within the noise: reduced χ² of the line
+   (with σ) below 1 + 3√(2/ν).
+6. Slope s = dA/dx of the least-squares line, its standard error from σ (or from the
+   residuals, whichever is larger), and the rate −s·v_p [m/s]: positive for a decreasing
+   amplitude, the quantity plotted in Fig. 4.  v_p is the argument, else the curve's
+   metadata, else |Δpiezo|/Δt from a time channel.  Without any, the rate is NaN and the
+   slope alone is reported.
+
+The growth rate of the protuberance follows from Eqs. 2 and 14 (A = A_f − h + v_p t):
+dh/dt = rate + v_p, reported as ``height_rate`` (no α correction).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tapgrowth.analysis.curves import Curve, Segment, estimate_noise
+from tapgrowth.errors import DataError
+
+__all__ = ["STATUS_FAILED", "STATUS_NO_EVENT", "STATUS_OK", "GrowthRate", "growth_rate",
+           "rate_row", "segment_growth_rate"]
+
+STATUS_OK = "ok"
+STATUS_NO_EVENT = "no growth event"
+STATUS_FAILED = "failed"
+
+NAN = float("nan")
+
+
+@dataclass(frozen=True)
+class GrowthRate:
+    """The Fig. 4 growth rate of one retract segment.
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"`` or ``"no growth event"``.
+    reason : str
+        Why there is no event (empty when ok).
+    amplitude_unit : str
+        ``"m"`` (calibrated) or ``"V"``; the unit of the amplitudes and of the rate's numerator.
+    slope : float
+        dA/dx at the start of the abrupt decrease [amplitude unit per m]; negative.
+    slope_stderr : float
+        Its standard error [amplitude unit per m].
+    rate : float
+        −slope × v_p [amplitude unit per s] (m/s once calibrated); NaN without v_p.
+    rate_stderr : float
+        Its standard error (from the slope's; v_p taken as exact) [amplitude unit per s].
+    height_rate : float
+        dh/dt = rate + v_p [m/s] (Eqs. 2, 14); NaN unless calibrated and v_p known.
+    piezo_velocity : float
+        v_p used [m/s] (NaN if unknown).
+    onset_index : int
+        Index of the onset in the retract segment (−1 without an event).
+    onset_travel : float
+        Piezo travel from the start of the retraction to the onset [m].
+    onset_time : float
+        Time of the onset from the start of the retraction [s] (NaN without time and v_p).
+    window_start : float
+        Piezo travel at the first point of the fitted line [m].
+    window_end : float
+        Piezo travel at its last point [m].
+    n_window : int
+        Points in the fitted line.
+    amplitude_before : float
+        Amplitude level before the drop, A_ref [amplitude unit].
+    min_amplitude : float
+        Minimum of the (5-point median) amplitude [amplitude unit].
+    drop : float
+        A_ref − minimum [amplitude unit].
+    noise : float
+        Estimated noise σ of the amplitude [amplitude unit].
+    """
+
+    status: str
+    reason: str
+    amplitude_unit: str
+    slope: float = NAN
+    slope_stderr: float = NAN
+    rate: float = NAN
+    rate_stderr: float = NAN
+    height_rate: float = NAN
+    piezo_velocity: float = NAN
+    onset_index: int = -1
+    onset_travel: float = NAN
+    onset_time: float = NAN
+    window_start: float = NAN
+    window_end: float = NAN
+    n_window: int = 0
+    amplitude_before: float = NAN
+    min_amplitude: float = NAN
+    drop: float = NAN
+    noise: float = NAN
+
+    @property
+    def ok(self) -> bool:
+        """Whether a growth event was found."""
+        return self.status == STATUS_OK
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (JSON-ready with :func:`tapgrowth.cli.common.jsonable`)."""
+        return asdict(self)
+
+
+def _running_median(y: NDArray[np.float64], w: int = 5) -> NDArray[np.float64]:
+    from scipy.ndimage import median_filter
+
+    return np.asarray(median_filter(y, size=w, mode="nearest"), dtype=np.float64)
+
+
+def _noise(y: NDArray[np.float64]) -> float:
+    sigma = estimate_noise(y)
+    d = np.abs(np.diff(y))
+    d = d[d > 0]
+    q = float(d.min()) if d.size else 0.0
+    floor = q / math.sqrt(12.0)
+    if not math.isfinite(sigma):
+        sigma = 0.0
+    return max(sigma, floor, 1e-300)
+
+
+def _line(x: NDArray[np.float64], y: NDArray[np.float64],
+          sigma: float) -> tuple[float, float, float, float]:
+    """(slope, intercept, slope stderr, reduced χ² with σ) of the least-squares line."""
+    n = x.size
+    xm = x.mean()
+    sxx = float(np.sum((x - xm) ** 2))
+    slope = float(np.sum((x - xm) * (y - y.mean())) / sxx)
+    icpt = float(y.mean() - slope * xm)
+    res = y - (icpt + slope * x)
+    dof = max(n - 2, 1)
+    s_res = math.sqrt(float(np.sum(res**2)) / dof)
+    stderr = max(sigma, s_res) / math.sqrt(sxx)
+    return slope, icpt, stderr, float(np.sum(res**2)) / sigma**2 / dof
+
+
+def segment_growth_rate(segment: Segment, piezo_velocity: float | None = None, *,
+                        min_drop_sigma: float = 8.0, min_drop_fraction: float = 0.01,
+                        min_points: int = 4, max_drop_fraction: float = 0.5) -> GrowthRate:
+    """Fig. 4 growth rate of one retract segment (procedure in the module docstring)."""
+    unit = segment.amplitude_unit
+    x = segment.travel()
+    y = segment.amplitude
+    if y.size < max(min_points + 2, 8):
+        raise DataError(f"{segment.kind} segment has {y.size} points: too few points")
+    v = piezo_velocity if piezo_velocity is not None else segment.velocity()
+    v = float(v) if v is not None and v > 0 else NAN
+    sigma = _noise(y)
+    ys = _running_median(y)
+    i_min = int(np.argmin(ys))
+    i_peak = int(np.argmax(ys[: i_min + 1]))
+    a_ref = float(ys[i_peak])
+    a_min = float(ys[i_min])
+    drop = a_ref - a_min
+    common = dict(amplitude_unit=unit, piezo_velocity=v, amplitude_before=a_ref,
+                  min_amplitude=a_min, drop=drop, noise=sigma)
+    scale = float(np.max(np.abs(ys)))
+    if a_ref <= max(3.0 * sigma, 0.05 * scale):
+        return GrowthRate(STATUS_NO_EVENT, (
+            f"the amplitude does not decrease after the retraction starts: it starts at its "
+            f"lowest level ({a_ref:.3g} {unit}, {100 * a_ref / scale:.2g} % of its maximum "
+            f"{scale:.3g} {unit}) and only rises"), **common)  # type: ignore[arg-type]
+    if drop < min_drop_sigma * sigma or drop < min_drop_fraction * abs(a_ref):
+        return GrowthRate(STATUS_NO_EVENT, (
+            f"largest decrease {drop:.3g} {unit} is below {min_drop_sigma:g} x noise "
+            f"({sigma:.2g} {unit}) or {100 * min_drop_fraction:g} % of the amplitude"),
+            **common)  # type: ignore[arg-type]
+    thresh = a_ref - max(3.0 * sigma, 0.05 * drop)
+    below = np.flatnonzero(ys[i_peak: i_min + 1] < thresh)
+    i1 = i_peak + int(below[0]) if below.size else i_min
+    i0 = max(i1 - 1, i_peak)
+    # window end: at most until half the drop
+    half = np.flatnonzero(ys[i0: i_min + 1] <= a_ref - max_drop_fraction * drop)
+    i_stop = i0 + int(half[0]) if half.size else i_min
+    i_stop = min(max(i_stop, i0 + min_points - 1), y.size - 1)
+    best: tuple[float, float, float, float] | None = None
+    e_best = i0 + min_points - 1
+    for e in range(i0 + min_points - 1, i_stop + 1):
+        fit = _line(x[i0: e + 1], y[i0: e + 1], sigma)
+        nu = e + 1 - i0 - 2
+        if best is not None and fit[3] > 1.0 + 3.0 * math.sqrt(2.0 / max(nu, 1)):
+            break
+        best, e_best = fit, e
+    assert best is not None
+    slope, _icpt, stderr, _chi = best
+    rate = -slope * v
+    rate_se = stderr * v
+    t = segment.elapsed(v if math.isfinite(v) else None)
+    height_rate = rate + v if unit == "m" else NAN
+    return GrowthRate(
+        STATUS_OK, "", slope=slope, slope_stderr=stderr, rate=rate, rate_stderr=rate_se,
+        height_rate=height_rate, onset_index=i0, onset_travel=float(x[i0]),
+        onset_time=float(t[i0]) if t is not None else NAN, window_start=float(x[i0]),
+        window_end=float(x[e_best]), n_window=e_best - i0 + 1,
+        **common)  # type: ignore[arg-type]
+
+
+def growth_rate(curve: Curve, piezo_velocity: float | None = None, **options: Any) -> GrowthRate:
+    """Fig. 4 growth rate of a curve's retract segment.
+
+    ``piezo_velocity`` [m/s] overrides the curve's metadata (and the time channel).
+    """
+    v = piezo_velocity if piezo_velocity is not None else curve.metadata.piezo_velocity
+    return segment_growth_rate(curve.retract, v, **options)
+
+
+def rate_row(curve: Curve, piezo_velocity: float | None = None,
+             **options: Any) -> dict[str, Any]:
+    """One result row for a batch: file, curve, and the rate or the recorded failure.
+
+    Never raises for bad data: a :class:`DataError` or ``ValueError`` becomes
+    ``status = "failed"`` with its reason (the batch goes on).
+    """
+    base = {"file": curve.metadata.source, "curve": curve.label}
+    try:
+        r = growth_rate(curve, piezo_velocity, **options)
+    except (DataError, ValueError) as exc:
+        return {**base, "status": STATUS_FAILED, "reason": str(exc).splitlines()[0]}
+    return {**base, **r.to_dict()}

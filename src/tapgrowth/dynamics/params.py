@@ -1,0 +1,193 @@
+"""Parameters of the time-domain simulator: the contact force law, the surface, the numerics.
+
+Frozen dataclasses in SI units; every field carries ``metadata={"unit", "symbol", "doc",
+"range"}`` like :mod:`tapgrowth.params`, and an invalid value raises :class:`ValueError`
+naming the parameter, its value and the allowed range.  The cantilever and the tip are
+:class:`tapgrowth.params.Cantilever` and :class:`tapgrowth.params.Tip`.
+
+Geometry and signs (used everywhere in :mod:`tapgrowth.dynamics`)
+-----------------------------------------------------------------
+* ``z`` is the tip displacement from its rest position, positive **upward** (away from the
+  sample); ``zc`` (``D``) is the distance from the rest position of the tip to the undeformed
+  sample surface; ``h`` is the height of the sample surface under the tip, positive upward.
+* The gap is ``d = zc + z − h``.  Contact: ``d ≤ a0`` (the contact distance), indentation
+  ``δ = a0 − d``.
+* ``F_ts`` is the force **on the tip**, positive upward (repulsive); the force on the sample
+  is ``F_s = −F_ts``, positive upward (the attraction pulls the sample up, Eq. 10 with a
+  positive F).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from tapgrowth.params import Tip
+
+__all__ = [
+    "FORCE_LAWS",
+    "SAMPLE_FORCES",
+    "SURFACE_KINDS",
+    "ContactModel",
+    "Numerics",
+    "Surface",
+]
+
+FORCE_LAWS: dict[str, int] = {"vdw-dmt": 0, "vdw-dmt-viscous": 1, "rectangular": 2}
+"""Force laws by name and the integer code the compiled kernel switches on."""
+
+SURFACE_KINDS: dict[str, int] = {"rigid": 0, "kelvin-voigt": 1, "sls": 2}
+"""Surface models by name and kernel code."""
+
+SAMPLE_FORCES: dict[str, int] = {"total": 0, "attractive": 1}
+"""What force the surface feels: the whole −F_ts (Newton's third law) or only its attractive
+part (the paper's assumption that only the attraction acts on the polymer)."""
+
+
+def _f(default: Any, unit: str, symbol: str, doc: str, low: float | None = None,
+       high: float | None = None, *, low_inclusive: bool = False,
+       choices: tuple[str, ...] | None = None, integer: bool = False) -> Any:
+    return field(
+        default=default,
+        metadata={"unit": unit, "symbol": symbol, "doc": doc, "range": (low, high),
+                  "low_inclusive": low_inclusive, "choices": choices, "integer": integer},
+    )
+
+
+def _validate(obj: Any) -> None:
+    """Range, choice and type checks from the field metadata (ValueError naming the field)."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        md = f.metadata
+        if md.get("choices"):
+            if value not in md["choices"]:
+                raise ValueError(f"{f.name} = {value!r}: must be one of {list(md['choices'])}")
+            continue
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"{type(obj).__name__}.{f.name} = {value!r}: must be a number")
+        if md.get("integer"):
+            if float(value) != int(value):
+                raise ValueError(f"{f.name} = {value!r}: must be an integer")
+            value = int(value)
+        low, high = md.get("range", (None, None))
+        unit = md.get("unit", "")
+        ok = math.isfinite(value)
+        if ok and low is not None:
+            ok = value >= low if md.get("low_inclusive") else value > low
+        if ok and high is not None:
+            ok = value < high
+        if not ok:
+            lo = "-inf" if low is None else f"{low:g}"
+            hi = "+inf" if high is None else f"{high:g}"
+            bra = "[" if md.get("low_inclusive") else "("
+            raise ValueError(
+                f"{f.name} = {value!r} {unit} is out of range: allowed {bra}{lo}, {hi}) {unit}"
+            )
+        object.__setattr__(obj, f.name, int(value) if md.get("integer") else float(value))
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """The tip-sample force law.
+
+    ``"vdw-dmt"``: F_ts = −HR/(6d²) for d > a0 (Eq. 4); for d ≤ a0 the DMT contact
+    F_ts = −HR/(6a0²) + (4/3) E* √R δ^{3/2}, δ = a0 − d (Hertz repulsion plus the adhesion held
+    at its contact value, :func:`tapgrowth.physics.forces.dmt_contact_force`).
+    ``"vdw-dmt-viscous"``: the same plus the viscous contact damping η √(Rδ) dδ/dt, which always
+    opposes the indentation rate (the issue's −η√(Rδ)·dδ/dt written for the force on the
+    sample).  ``"rectangular"``: the paper's step force (Sec. III.B, Fig. 6): a constant
+    attraction ``step_force`` (F_ext, default HR/(6a0²)) while d ≤ d_c, zero beyond, and the
+    same Hertz repulsion (and optional damping) for d ≤ a0 so that the tip cannot enter the
+    sample.
+    """
+
+    force_law: str = _f("vdw-dmt", "", "", "force law", choices=tuple(FORCE_LAWS))
+    effective_modulus: float = _f(1.0e9, "Pa", "E*", "effective (reduced) contact modulus", 0.0)
+    contact_damping: float = _f(0.0, "Pa*s", "η", "viscous contact damping coefficient", 0.0,
+                                low_inclusive=True)
+    step_force: float | None = _f(None, "N", "F_ext",
+                                  "attraction of the rectangular law (None: HR/(6a0²))", 0.0)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+        if self.contact_damping > 0 and self.force_law == "vdw-dmt":
+            object.__setattr__(self, "force_law", "vdw-dmt-viscous")
+
+    def step_force_for(self, tip: Tip) -> float:
+        """F_ext [N] of the rectangular law: the given one or Eq. 4 at a0 (3.06 nN by default)."""
+        return tip.force_at_contact if self.step_force is None else self.step_force
+
+
+@dataclass(frozen=True)
+class Surface:
+    """The sample surface under the tip (Sec. III.C, Eqs. 8-10 made local in time).
+
+    ``"rigid"``: h = 0.  ``"kelvin-voigt"``: τ_N dh/dt + h = J0 F_s(t), the differential form
+    of Eq. 10 with the creep function of Eq. 9 and the instantaneous force.  ``"sls"``: the
+    standard linear solid of creep function J(t) = J_g + (J0 − J_g)(1 − exp(−t/τ_N))
+    (:func:`tapgrowth.physics.rheology.sls_creep_compliance`): h = h_g + h_v with
+    h_g = J_g F_s (instantaneous) and τ_N dh_v/dt + h_v = (J0 − J_g) F_s.
+    """
+
+    kind: str = _f("rigid", "", "", "surface model", choices=tuple(SURFACE_KINDS))
+    compliance: float = _f(1.0, "m/N", "J_0", "equilibrium (relaxed) compliance", 0.0,
+                           low_inclusive=True)
+    relaxation_time: float = _f(143e-6, "s", "τ_N", "surface relaxation time", 0.0)
+    glassy_compliance: float = _f(0.0, "m/N", "J_g", "instantaneous compliance (SLS only)", 0.0,
+                                  low_inclusive=True)
+    sample_force: str = _f("total", "", "", "force felt by the surface",
+                           choices=tuple(SAMPLE_FORCES))
+
+    def __post_init__(self) -> None:
+        _validate(self)
+        if self.kind == "sls" and self.glassy_compliance > self.compliance:
+            raise ValueError(
+                f"glassy_compliance = {self.glassy_compliance!r} m/N is out of range: "
+                f"allowed [0, compliance = {self.compliance!r}] m/N"
+            )
+
+    @classmethod
+    def from_product(cls, j0_fext: float, relaxation_time: float, tip: Tip,
+                     kind: str = "kelvin-voigt", **kwargs: Any) -> Surface:
+        """Map the paper's J0·F_ext [m] and τ_N to a surface: J0 = J0·F_ext / F_ext(a0), with
+        F_ext(a0) = HR/(6 a0²) (Eq. 4 at the contact distance; 3.06 nN for the defaults, so the
+        Fig. 7 value 15 nm gives J0 = 4.9 m/N, a stiffness of 0.20 N/m)."""
+        return cls(kind=kind, compliance=j0_fext / tip.force_at_contact,
+                   relaxation_time=relaxation_time, **kwargs)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Fixed-step integration and lock-in settings.
+
+    ``steps_per_period`` RK4 steps per drive period; each point of a stepwise curve runs
+    ``periods_per_point`` periods and demodulates the last ``averaging_periods`` of them
+    (default: the last fifth).
+    """
+
+    steps_per_period: int = _f(512, "", "N", "integration steps per drive period", 8,
+                               low_inclusive=True, integer=True)
+    periods_per_point: int = _f(600, "", "", "drive periods per distance point", 1,
+                                low_inclusive=True, integer=True)
+    averaging_periods: int | None = _f(None, "", "",
+                                       "periods demodulated at the end of each point", 1,
+                                       low_inclusive=True, integer=True)
+
+    def __post_init__(self) -> None:
+        _validate(self)
+        if self.averaging_periods is not None and self.averaging_periods > self.periods_per_point:
+            raise ValueError(
+                f"averaging_periods = {self.averaging_periods!r} is out of range: allowed "
+                f"[1, periods_per_point = {self.periods_per_point}]"
+            )
+
+    @property
+    def window(self) -> int:
+        """The number of demodulated periods at the end of each point."""
+        if self.averaging_periods is not None:
+            return int(self.averaging_periods)
+        return max(1, int(self.periods_per_point) // 5)

@@ -1,0 +1,310 @@
+"""Model adapters: what a sweep can run at each grid point.
+
+An adapter turns one point — a flat ``{parameter name: SI value}`` mapping — into a flat
+``{quantity name: scalar}`` mapping, and declares the SI unit of every parameter it accepts and
+of every quantity it returns, so that a config can be checked before anything runs and the
+final Dataset carries units.  The registry :data:`ADAPTERS` holds one adapter per growth model
+of :data:`tapgrowth.growth.MODELS` (``map``, ``kv``, ``linear``) and ``dynamics`` for the
+time-domain simulator (an approach–retract curve per point).
+
+A config may also name a user adapter as ``"package.module:attribute"``: the attribute is a
+:class:`ModelAdapter` (imported on the driver and in every worker, so the module must be
+importable there too).
+
+>>> from tapgrowth.sweep.models import get_adapter
+>>> a = get_adapter("kv")
+>>> a.parameters["free_amplitude"], a.quantities["min_amplitude"].unit
+('m', 'm')
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+__all__ = [
+    "ADAPTERS",
+    "ModelAdapter",
+    "QuantitySpec",
+    "get_adapter",
+    "register_adapter",
+]
+
+Kind = Literal["float", "bool", "int"]
+
+
+@dataclass(frozen=True)
+class QuantitySpec:
+    """A summary quantity: SI unit (``""`` for dimensionless), kind, one-line description.
+
+    ``kind`` fixes the Dataset dtype: ``float`` (NaN where undefined or failed), ``bool``
+    (False where failed) or ``int`` (``fill`` where failed).
+    """
+
+    unit: str
+    kind: Kind = "float"
+    doc: str = ""
+    fill: int = -1
+
+
+def _no_check(_: Mapping[str, Any]) -> None:
+    return None
+
+
+RunFunction = Callable[[Mapping[str, float], Mapping[str, Any]], Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class ModelAdapter:
+    """The contract a sweepable model meets.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (the ``model`` key of a config).
+    title : str
+        What it runs, one line.
+    parameters : Mapping[str, str]
+        Every parameter a point may set, with its SI unit (``""`` dimensionless).
+    quantities : Mapping[str, QuantitySpec]
+        Every quantity ``run`` returns.
+    run : callable
+        ``run(params, options) -> {quantity: scalar}``; ``params`` holds only the parameters
+        the config sets (SI floats), the adapter supplies defaults for the rest.  Raises on a
+        bad point (the sweep records the reason and goes on).  Must be a module-level function
+        (or a ``functools.partial`` of one) so that it pickles to worker processes.
+    check_options : callable
+        ``check_options(options)`` raises ValueError naming a bad model option; called once
+        when a config is read.
+    check_fixed : callable
+        ``check_fixed(params)`` raises ValueError if the fixed parameters alone are invalid
+        (a config error, reported before anything runs).
+    """
+
+    name: str
+    title: str
+    parameters: Mapping[str, str]
+    quantities: Mapping[str, QuantitySpec]
+    run: RunFunction
+    check_options: Callable[[Mapping[str, Any]], None] = field(default=_no_check)
+    check_fixed: Callable[[Mapping[str, float]], None] = field(default=_no_check)
+
+
+# ---------------------------------------------------------------- growth models
+
+GROWTH_QUANTITIES: dict[str, QuantitySpec] = {
+    "min_amplitude": QuantitySpec("m", "float", "smallest oscillation amplitude reached"),
+    "time_of_min": QuantitySpec("s", "float", "time of the minimum amplitude"),
+    "initial_growth_rate": QuantitySpec("m/s", "float", "dh/dt at t = 0+"),
+    "slope_10_90": QuantitySpec("m/s", "float",
+                                "mean rate of decrease of the amplitude between 10 and 90 %"),
+    "recovery_time": QuantitySpec("s", "float", "time at which the amplitude is back at A_f"),
+    "collapsed": QuantitySpec("", "bool", "the amplitude collapsed (A <= d_c/2)"),
+    "collapse_time": QuantitySpec("s", "float", "time of the collapse"),
+    "collapse_cycle": QuantitySpec("", "int", "cycle index of the collapse (-1: none)"),
+}
+
+
+@functools.lru_cache(maxsize=1)
+def _growth_parameter_units() -> dict[str, str]:
+    from tapgrowth.params import GrowthParameters, describe
+
+    return {k: str(d["unit"]) for k, d in describe(GrowthParameters()).items()}
+
+
+def _growth_option_choices() -> dict[str, tuple[Any, ...] | None]:
+    from tapgrowth.growth.cyclemap import READINGS
+    from tapgrowth.growth.source import CONTINUATIONS, STATIC_FORCES
+
+    return {
+        "reading": tuple(READINGS),
+        "static_force": tuple(STATIC_FORCES),
+        "continuation": tuple(CONTINUATIONS),
+        "on_collapse": ("stop", "saturate"),
+        "variant": ("a9", "eq16"),
+        "steps_per_cycle": None,
+    }
+
+
+def _check_growth_options(model: str, options: Mapping[str, Any]) -> None:
+    from tapgrowth.growth import MODELS
+
+    allowed = MODELS[model].options
+    choices = _growth_option_choices()
+    for key, value in options.items():
+        if key not in allowed:
+            raise ValueError(f"options.{key}: model {model!r} takes no option {key!r}; "
+                             f"it takes {list(allowed)}")
+        ch = choices.get(key)
+        if ch is not None and value not in ch:
+            raise ValueError(f"options.{key} = {value!r}: must be one of {list(ch)}")
+        if key == "steps_per_cycle" and (isinstance(value, bool) or not isinstance(value, int)
+                                         or value < 1):
+            raise ValueError(f"options.{key} = {value!r}: must be an integer >= 1")
+
+
+def _check_growth_fixed(params: Mapping[str, float]) -> None:
+    from tapgrowth.params import GrowthParameters
+
+    GrowthParameters().replace(**params)
+
+
+def run_growth(model: str, params: Mapping[str, float], options: Mapping[str, Any]
+               ) -> dict[str, Any]:
+    """One growth-model point: ``simulate(GrowthParameters().replace(**params), model)``."""
+    from tapgrowth.growth import simulate
+    from tapgrowth.params import GrowthParameters
+
+    p = GrowthParameters().replace(**params) if params else GrowthParameters()
+    s = simulate(p, model, **options).summary
+    return {k: getattr(s, k) for k in GROWTH_QUANTITIES}
+
+
+def _growth_adapter(model: str, title: str) -> ModelAdapter:
+    return ModelAdapter(
+        name=model,
+        title=title,
+        parameters=_LazyUnits(),
+        quantities=GROWTH_QUANTITIES,
+        run=functools.partial(run_growth, model),
+        check_options=functools.partial(_check_growth_options, model),
+        check_fixed=_check_growth_fixed,
+    )
+
+
+class _LazyUnits(Mapping[str, str]):
+    """The GrowthParameters field units, read on first use (keeps the import light)."""
+
+    def __getitem__(self, key: str) -> str:
+        return _growth_parameter_units()[key]
+
+    def __iter__(self) -> Any:
+        return iter(_growth_parameter_units())
+
+    def __len__(self) -> int:
+        return len(_growth_parameter_units())
+
+    def __reduce__(self) -> Any:
+        return (_LazyUnits, ())
+
+
+# ---------------------------------------------------------------- time-domain simulator
+
+DYNAMICS_QUANTITIES: dict[str, QuantitySpec] = {
+    "min_amplitude": QuantitySpec("m", "float", "smallest first-harmonic amplitude on the curve"),
+    "min_amplitude_approach": QuantitySpec("m", "float", "smallest amplitude on the approach"),
+    "min_amplitude_retract": QuantitySpec("m", "float", "smallest amplitude on the retract"),
+    "max_hysteresis": QuantitySpec("m", "float",
+                                   "largest |A_retract - A_approach| at the same zc"),
+    "hysteresis_width": QuantitySpec("m", "float",
+                                     "zc range where the branches differ by more than 5 % of "
+                                     "the free amplitude"),
+    "max_force": QuantitySpec("N", "float", "largest peak tip-sample force"),
+    "max_dissipated_energy": QuantitySpec("J", "float", "largest energy dissipated per cycle"),
+    "max_height": QuantitySpec("m", "float", "largest protuberance height"),
+    "min_gap": QuantitySpec("m", "float", "smallest tip-sample gap"),
+}
+
+
+def _dynamics_parameter_units() -> dict[str, str]:
+    from tapgrowth.sweep import _dynamics
+
+    return _dynamics.parameter_units()
+
+
+class _LazyDynamicsUnits(_LazyUnits):
+    def __getitem__(self, key: str) -> str:
+        return _dynamics_parameter_units()[key]
+
+    def __iter__(self) -> Any:
+        return iter(_dynamics_parameter_units())
+
+    def __len__(self) -> int:
+        return len(_dynamics_parameter_units())
+
+    def __reduce__(self) -> Any:
+        return (_LazyDynamicsUnits, ())
+
+
+def run_dynamics(params: Mapping[str, float], options: Mapping[str, Any]) -> dict[str, Any]:
+    """One approach–retract curve of :mod:`tapgrowth.dynamics` summarised (see ``_dynamics``)."""
+    from tapgrowth.sweep import _dynamics
+
+    return _dynamics.run_point(params, options)
+
+
+def _check_dynamics_options(options: Mapping[str, Any]) -> None:
+    from tapgrowth.sweep import _dynamics
+
+    _dynamics.check_options(options)
+
+
+def _check_dynamics_fixed(params: Mapping[str, float]) -> None:
+    from tapgrowth.sweep import _dynamics
+
+    _dynamics.check_fixed(params)
+
+
+# ---------------------------------------------------------------- registry
+
+ADAPTERS: dict[str, ModelAdapter] = {
+    "map": _growth_adapter("map", "cycle-by-cycle map (Eqs. 12-14)"),
+    "kv": _growth_adapter("kv", "continuous Kelvin-Voigt model, exact residence time"),
+    "linear": _growth_adapter("linear", "linearized analytical solution (Eqs. 15-16, A9-A10)"),
+    "dynamics": ModelAdapter(
+        name="dynamics",
+        title="time-domain simulator: one approach-retract curve per point",
+        parameters=_LazyDynamicsUnits(),
+        quantities=DYNAMICS_QUANTITIES,
+        run=run_dynamics,
+        check_options=_check_dynamics_options,
+        check_fixed=_check_dynamics_fixed,
+    ),
+}
+
+
+def register_adapter(adapter: ModelAdapter, *, replace: bool = False) -> ModelAdapter:
+    """Add ``adapter`` to :data:`ADAPTERS` (``replace=True`` to override a name)."""
+    if adapter.name in ADAPTERS and not replace:
+        raise ValueError(f"model adapter {adapter.name!r} is already registered")
+    ADAPTERS[adapter.name] = adapter
+    return adapter
+
+
+def get_adapter(name: str) -> ModelAdapter:
+    """The adapter registered as ``name``, or imported from ``"module:attribute"``."""
+    if name in ADAPTERS:
+        return ADAPTERS[name]
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            obj = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as exc:
+            raise ValueError(f"model = {name!r}: cannot import it ({exc})") from None
+        if not isinstance(obj, ModelAdapter):
+            raise ValueError(f"model = {name!r} is not a tapgrowth.sweep.ModelAdapter")
+        return obj
+    raise ValueError(f"model = {name!r}: must be one of {list(ADAPTERS)} "
+                     "or 'module:attribute' of a ModelAdapter")
+
+
+def run_point(model: str, options: Mapping[str, Any], params: Mapping[str, float]
+              ) -> dict[str, Any]:
+    """Evaluate one point with the adapter ``model`` (resolved in the calling process)."""
+    adapter = get_adapter(model)
+    out = adapter.run(params, options)
+    values: dict[str, Any] = {}
+    for key, spec in adapter.quantities.items():
+        if key not in out:
+            raise ValueError(f"model {model!r} returned no quantity {key!r}")
+        v = out[key]
+        if spec.kind == "bool":
+            values[key] = bool(v)
+        elif spec.kind == "int":
+            values[key] = int(v)
+        else:
+            values[key] = float(v)
+    return values
