@@ -88,7 +88,7 @@ def _n_cycles(params: GrowthParameters) -> tuple[int, bool]:
     exp = params.experiment
     duration = exp.max_duration()
     n = math.ceil(duration / params.cantilever.period - 1e-9)
-    if n < 1:
+    if duration < params.cantilever.period * (1 - 1e-9):
         raise ValueError(f"duration = {duration!r} s is shorter than one drive period")
     if n > MAX_CYCLES:
         raise ValueError(f"duration = {duration!r} s is {n} cycles, more than {MAX_CYCLES}")

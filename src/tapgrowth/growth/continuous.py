@@ -11,7 +11,7 @@ Derivation: with J(t) = J0(1 − e^{−t/τ_N}), Eq. 10 h(t) = ∫ J(t − t') d
 Numerics.  Classical RK4; a sample is stored at the end of every drive period.
 
 * ``steps_per_cycle = 0`` (default, adaptive): the step is T·2^j, j ∈ [−6, 3], chosen so that
-  ρ·dt ≤ 0.15 where ρ = |∂f/∂h| = |1 − dS/dz|/τ_N is estimated for free from the RK stages
+  ρ·dt ≤ 0.1 where ρ = |∂f/∂h| = |1 − dS/dz|/τ_N is estimated for free from the RK stages
   (ρ ≈ 2|k3 − k2|/(dt |k2 − k1|)).  Steps longer than a period (the slow relaxation, ρ ≈ 1/τ_N)
   fill the per-cycle samples they span by cubic Hermite interpolation (error ~(ρ dt)^4/384);
   shorter ones (the avalanche, where dS/dz grows without bound near the collapse) subdivide the
@@ -34,7 +34,7 @@ from tapgrowth.growth.source import evaluate_source
 
 __all__ = ["run_continuous"]
 
-_RHO_TARGET = 0.15
+_RHO_TARGET = 0.1
 _RHO_REJECT = 0.3
 _J_MIN = -6
 _J_MAX = 3

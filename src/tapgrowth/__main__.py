@@ -1,0 +1,5 @@
+"""``python -m tapgrowth``."""
+
+from tapgrowth.cli import main
+
+main()
