@@ -45,10 +45,12 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
     Returns ``(n, h, z, amp, phi, collapse_cycle)``: the arrays hold n + 1 valid samples
     (index k = state after cycle k), collapse_cycle = −1 if no collapse.
     """
-    h = np.zeros(n_cycles + 1)
-    z = np.zeros(n_cycles + 1)
-    amp = np.zeros(n_cycles + 1)
-    phi = np.zeros(n_cycles + 1)
+    h = np.empty(n_cycles + 1)
+    z = np.empty(n_cycles + 1)
+    amp = np.empty(n_cycles + 1)
+    phi = np.empty(n_cycles + 1)
+    h[0] = 0.0
+    z[0] = 0.0
     a0, p0, src, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius,
                                       gain, static_mode, continuation)
     amp[0] = a0
@@ -63,21 +65,22 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
     positive = False
     n = n_cycles
     ph = p0
+    hk = 0.0
     for k in range(1, n_cycles + 1):
         # src, ph: the source and residence of cycle k, from z_{k-1} (Eq. 12)
         if reading == 0:
-            dh = ratio * src * math.exp(-ph * ratio)
+            hk += ratio * src * math.exp(-ph * ratio)
         elif reading == 1:
-            dh = ratio * src * math.exp(-k * ratio)
+            hk += ratio * src * math.exp(-k * ratio)
         else:
-            dh = (src - h[k - 1]) * decay
-        hk = h[k - 1] + dh
+            hk += (src - hk) * decay
         if abs(hk) < tiny:
             hk = 0.0  # keep out of denormal arithmetic
+        zk = hk - k * step
         h[k] = hk
-        z[k] = hk - k * step
-        a, ph, src, col = evaluate_source(z[k], free_amplitude, cutoff, contact,
-                                          hamaker_radius, gain, static_mode, continuation)
+        z[k] = zk
+        a, ph, src, col = evaluate_source(zk, free_amplitude, cutoff, contact, hamaker_radius,
+                                          gain, static_mode, continuation)
         amp[k] = a
         phi[k] = ph
         if col and collapse_cycle < 0:
@@ -85,7 +88,7 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
             if not saturate:
                 n = k
                 break
-        if z[k] > 0.0:
+        if zk > 0.0:
             positive = True
         elif stop_at_recovery and positive:
             n = k

@@ -32,6 +32,9 @@ __all__ = [
 ]
 
 
+_TWO_OVER_PI = 2.0 / math.pi
+
+
 @numba.njit(cache=True)
 def residence_fraction_scalar(amplitude: float, cutoff: float, offset: float) -> float:
     """Compiled Eq. 6/12 for one point; returns 1.0 past the collapse, 0.0 beyond the cutoff.
@@ -41,10 +44,11 @@ def residence_fraction_scalar(amplitude: float, cutoff: float, offset: float) ->
     reach = cutoff - offset
     if reach <= 0.0:
         return 0.0
-    x = 1.0 - reach / amplitude
-    if x <= -1.0:
+    u = reach / (2.0 * amplitude)
+    if u >= 1.0:
         return 1.0
-    return math.acos(x) / math.pi
+    # arccos(1 - 2u) = 2 arcsin(sqrt(u)): no cancellation in 1 - d_c/A for A >> d_c, and faster
+    return _TWO_OVER_PI * math.asin(math.sqrt(u))
 
 
 def residence_fraction(amplitude: ArrayLike, cutoff_distance: float, offset: ArrayLike = 0.0,
@@ -61,14 +65,15 @@ def residence_fraction(amplitude: ArrayLike, cutoff_distance: float, offset: Arr
     if np.any(a <= 0):
         raise DomainError("residence_fraction: amplitude must be > 0")
     reach = cutoff_distance - s
-    x = 1.0 - reach / a
-    if not clip and np.any(x < -1.0):
-        bad = float(np.atleast_1d(a)[np.argmin(np.atleast_1d(x))])
+    u = reach / (2.0 * a)
+    if not clip and np.any(u > 1.0):
+        bad = float(np.atleast_1d(a * np.ones_like(u))[np.argmax(np.atleast_1d(u))])
         raise DomainError(
-            f"residence_fraction: amplitude {bad:.4g} m ≤ (d_c − s)/2: arccos(1 − d_c/A) has no "
+            f"residence_fraction: amplitude {bad:.4g} m < (d_c − s)/2: arccos(1 − d_c/A) has no "
             "value, the tip stays within d_c for the whole cycle (collapse)"
         )
-    out = np.arccos(np.clip(x, -1.0, 1.0)) / np.pi
+    # arccos(1 - 2u) = 2 arcsin(sqrt(u)), exact and free of cancellation for A >> d_c
+    out = 2.0 / np.pi * np.arcsin(np.sqrt(np.clip(u, 0.0, 1.0)))
     return np.where(reach <= 0, 0.0, out)
 
 

@@ -1,0 +1,126 @@
+"""Speed of the growth models, side by side with scipy, medians of repeats.
+
+    python benchmarks/bench_growth.py [--repeats N]
+
+Prints:
+* the cycle map in cycles per second (each reading), target >= 2e7 on one core;
+* the continuous model over a 1 s retraction (292 570 cycles), target < 50 ms once compiled,
+  against scipy's solve_ivp (LSODA and RK45 at rtol 1e-8, same equation, same samples) with
+  the accuracy of each against Radau at rtol 1e-11;
+* the wall time of two successive `tapgrowth simulate` processes (the second must not
+  recompile: numba's on-disk cache).
+
+Machines here are shared and noisy: read the ratios and medians, not single timings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from tapgrowth import GrowthParameters
+from tapgrowth.growth import simulate
+from tapgrowth.physics import residence_fraction
+
+
+def median_time(fn, repeats: int) -> float:
+    fn()  # compile / warm
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def scipy_kv(p: GrowthParameters, t_eval: np.ndarray, method: str, rtol: float) -> np.ndarray:
+    tau = p.polymer.relaxation_time
+    af, dc, vp = p.experiment.free_amplitude, p.tip.cutoff_distance, p.experiment.piezo_velocity
+    s0 = p.polymer.j0_fext
+
+    def rhs(t_us, y):  # h in nm, t in us
+        h = y[0] * 1e-9
+        z = h - vp * t_us * 1e-6
+        amp, gap = (af, -z) if z < 0 else (af - z, 0.0)
+        src = s0 * float(residence_fraction(amp, dc, gap, clip=True))
+        return [(src - h) / tau * 1e-6 / 1e-9]
+
+    sol = solve_ivp(rhs, (0, t_eval[-1] * 1e6), [0.0], method=method, t_eval=t_eval * 1e6,
+                    rtol=rtol, atol=rtol * 1e-3)
+    return sol.y[0] * 1e-9
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args()
+    r = args.repeats
+
+    one_second = GrowthParameters().replace(piezo_velocity=20e-9, duration=1.0,
+                                            free_amplitude=15e-9, j0_fext=14e-9)
+    n = len(simulate(one_second, "map").time) - 1
+    print(f"1 s retraction, A_f = 15 nm, J0F_ext = 14 nm, v_p = 20 nm/s: {n} cycles")
+    print()
+    print(f"{'model':42s} {'median':>10s} {'cycles/s':>12s}")
+    for reading in ("literal", "elapsed", "kelvin-voigt"):
+        opts = {"reading": reading, "on_collapse": "saturate"}
+        for cont in ("physical", "printed"):
+            dt = median_time(lambda: simulate(one_second, "map", continuation=cont, **opts), r)
+            print(f"{'map ' + reading + ' ' + cont:42s} {dt * 1e3:8.2f}ms {n / dt:12.3e}")
+    print()
+    # the continuous model, against scipy, on the same samples
+    ref_params = one_second.replace(duration=0.02)  # scipy is too slow for the full second
+    kv_small = simulate(ref_params, "kv", continuation="printed")
+    t_eval = kv_small.time
+    t_ref = time.perf_counter()
+    radau = scipy_kv(ref_params, t_eval, "Radau", 1e-11)
+    t_ref = time.perf_counter() - t_ref
+    scale = np.max(np.abs(radau))
+    print(f"continuous model, {len(t_eval) - 1} cycles (20 ms), accuracy vs Radau rtol 1e-11 "
+          f"({t_ref:.1f} s):")
+    print(f"{'integrator':42s} {'median':>10s} {'max rel err':>12s} {'ratio':>8s}")
+    rows = []
+    for label, fn in [
+        ("tapgrowth kv adaptive RK4", lambda: simulate(ref_params, "kv", continuation="printed")),
+        ("tapgrowth kv fixed RK4, 1 step/cycle",
+         lambda: simulate(ref_params, "kv", continuation="printed", steps_per_cycle=1)),
+    ]:
+        dt = median_time(fn, r)
+        err = np.max(np.abs(fn().height - radau)) / scale
+        rows.append((label, dt, err))
+    for method in ("LSODA", "RK45"):
+        dt = median_time(lambda m=method: scipy_kv(ref_params, t_eval, m, 1e-8), max(1, r // 3))
+        err = np.max(np.abs(scipy_kv(ref_params, t_eval, method, 1e-8) - radau)) / scale
+        rows.append((f"scipy solve_ivp {method} rtol 1e-8", dt, err))
+    base = rows[0][1]
+    for label, dt, err in rows:
+        print(f"{label:42s} {dt * 1e3:8.2f}ms {err:12.2e} {dt / base:7.0f}x")
+    print()
+    for cont in ("physical", "printed"):
+        for steps, label in ((0, "adaptive"), (1, "fixed 1/cycle")):
+            dt = median_time(lambda c=cont, s=steps: simulate(
+                one_second, "kv", continuation=c, steps_per_cycle=s), r)
+            print(f"kv 1 s retraction {cont:9s} {label:14s}: {dt * 1e3:7.2f} ms "
+                  f"({n / dt:.3e} cycles/s; target < 50 ms)")
+    print()
+    env = dict(os.environ)
+    cmd = [sys.executable, "-m", "tapgrowth", "simulate", "--json"]
+    walls = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, env=env)
+        walls.append(time.perf_counter() - t0)
+    print("tapgrowth simulate --json, three successive processes: "
+          + ", ".join(f"{w:.2f} s" for w in walls)
+          + " (equal times: kernels loaded from numba's cache, not recompiled)")
+
+
+if __name__ == "__main__":
+    main()
