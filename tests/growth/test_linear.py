@@ -17,8 +17,7 @@ P0 = GrowthParameters()
 def test_a9_solves_the_linearized_equation(af):
     """Eq. A9 against the compiled integrator run on the very equation it solves."""
     p = P0.replace(free_amplitude=af, duration=2e-3)
-    num = simulate(p, "kv", static_force="linearized", continuation="printed",
-                   steps_per_cycle=2)
+    num = simulate(p, "kv", static_force="linearized", continuation="printed", steps_per_cycle=2)
     pp = p_from_j0fext(p.polymer.j0_fext, p.tip.cutoff_distance)
     ana = a9_height(num.time, pp, 1 / p.polymer.relaxation_time, af, p.experiment.piezo_velocity)
     assert np.max(np.abs(num.height - ana)) < 1e-8 * np.max(np.abs(ana))
@@ -34,7 +33,7 @@ def test_linear_model_approaches_kv_at_large_amplitude():
         n = min(len(lin.time), len(kv.time))
         errs.append(np.max(np.abs(lin.z[:n] - kv.z[:n])) / np.max(np.abs(kv.z[:n])))
     assert errs[0] > errs[1] > errs[2]
-    assert errs[2] < 0.05
+    assert errs[2] < 0.01
 
 
 def test_a10_a11_a9_variant_relations():
@@ -47,8 +46,9 @@ def test_a10_a11_a9_variant_relations():
     assert np.allclose(a11_z(t, *args, 1.0, af, vp), a10_z(t, *args, af, vp))
     assert np.allclose(a9_variant_z(t, *args, 1.0, af, vp), a10_z(t, *args, af, vp))
     # alpha != 1: they differ
-    assert not np.allclose(a11_z(t, *args, 0.25, af, vp), a9_variant_z(t, *args, 0.25, af, vp),
-                           rtol=1e-3, atol=0)
+    assert not np.allclose(
+        a11_z(t, *args, 0.25, af, vp), a9_variant_z(t, *args, 0.25, af, vp), rtol=1e-3, atol=0
+    )
     assert np.allclose(a9_variant_z(t, *args, 0.25, af, vp), h - 0.25 * vp * t)
 
 
