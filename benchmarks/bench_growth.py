@@ -52,8 +52,15 @@ def scipy_kv(p: GrowthParameters, t_eval: np.ndarray, method: str, rtol: float) 
         src = s0 * float(residence_fraction(amp, dc, gap, clip=True))
         return [(src - h) / tau * 1e-6 / 1e-9]
 
-    sol = solve_ivp(rhs, (0, t_eval[-1] * 1e6), [0.0], method=method, t_eval=t_eval * 1e6,
-                    rtol=rtol, atol=rtol * 1e-3)
+    sol = solve_ivp(
+        rhs,
+        (0, t_eval[-1] * 1e6),
+        [0.0],
+        method=method,
+        t_eval=t_eval * 1e6,
+        rtol=rtol,
+        atol=rtol * 1e-3,
+    )
     return sol.y[0] * 1e-9
 
 
@@ -63,8 +70,9 @@ def main() -> None:
     args = ap.parse_args()
     r = args.repeats
 
-    one_second = GrowthParameters().replace(piezo_velocity=20e-9, duration=1.0,
-                                            free_amplitude=15e-9, j0_fext=14e-9)
+    one_second = GrowthParameters().replace(
+        piezo_velocity=20e-9, duration=1.0, free_amplitude=15e-9, j0_fext=14e-9
+    )
     n = len(simulate(one_second, "map").time) - 1
     print(f"1 s retraction, A_f = 15 nm, J0F_ext = 14 nm, v_p = 20 nm/s: {n} cycles")
     print()
@@ -72,7 +80,9 @@ def main() -> None:
     for reading in ("literal", "elapsed", "kelvin-voigt"):
         opts = {"reading": reading, "on_collapse": "saturate"}
         for cont in ("physical", "printed"):
-            dt = median_time(lambda: simulate(one_second, "map", continuation=cont, **opts), r)
+            dt = median_time(
+                lambda c=cont, o=opts: simulate(one_second, "map", continuation=c, **o), r
+            )
             print(f"{'map ' + reading + ' ' + cont:42s} {dt * 1e3:8.2f}ms {n / dt:12.3e}")
     print()
     # the continuous model, against scipy, on the same samples
@@ -83,14 +93,18 @@ def main() -> None:
     radau = scipy_kv(ref_params, t_eval, "Radau", 1e-11)
     t_ref = time.perf_counter() - t_ref
     scale = np.max(np.abs(radau))
-    print(f"continuous model, {len(t_eval) - 1} cycles (20 ms), accuracy vs Radau rtol 1e-11 "
-          f"({t_ref:.1f} s):")
+    print(
+        f"continuous model, {len(t_eval) - 1} cycles (20 ms), accuracy vs Radau rtol 1e-11 "
+        f"({t_ref:.1f} s):"
+    )
     print(f"{'integrator':42s} {'median':>10s} {'max rel err':>12s} {'ratio':>8s}")
     rows = []
     for label, fn in [
         ("tapgrowth kv adaptive RK4", lambda: simulate(ref_params, "kv", continuation="printed")),
-        ("tapgrowth kv fixed RK4, 1 step/cycle",
-         lambda: simulate(ref_params, "kv", continuation="printed", steps_per_cycle=1)),
+        (
+            "tapgrowth kv fixed RK4, 1 step/cycle",
+            lambda: simulate(ref_params, "kv", continuation="printed", steps_per_cycle=1),
+        ),
     ]:
         dt = median_time(fn, r)
         err = np.max(np.abs(fn().height - radau)) / scale
@@ -105,10 +119,16 @@ def main() -> None:
     print()
     for cont in ("physical", "printed"):
         for steps, label in ((0, "adaptive"), (1, "fixed 1/cycle")):
-            dt = median_time(lambda c=cont, s=steps: simulate(
-                one_second, "kv", continuation=c, steps_per_cycle=s), r)
-            print(f"kv 1 s retraction {cont:9s} {label:14s}: {dt * 1e3:7.2f} ms "
-                  f"({n / dt:.3e} cycles/s; target < 50 ms)")
+            dt = median_time(
+                lambda c=cont, s=steps: simulate(
+                    one_second, "kv", continuation=c, steps_per_cycle=s
+                ),
+                r,
+            )
+            print(
+                f"kv 1 s retraction {cont:9s} {label:14s}: {dt * 1e3:7.2f} ms "
+                f"({n / dt:.3e} cycles/s; target < 50 ms)"
+            )
     print()
     env = dict(os.environ)
     cmd = [sys.executable, "-m", "tapgrowth", "simulate", "--json"]
@@ -117,9 +137,11 @@ def main() -> None:
         t0 = time.perf_counter()
         subprocess.run(cmd, check=True, capture_output=True, env=env)
         walls.append(time.perf_counter() - t0)
-    print("tapgrowth simulate --json, three successive processes: "
-          + ", ".join(f"{w:.2f} s" for w in walls)
-          + " (equal times: kernels loaded from numba's cache, not recompiled)")
+    print(
+        "tapgrowth simulate --json, three successive processes: "
+        + ", ".join(f"{w:.2f} s" for w in walls)
+        + " (equal times: kernels loaded from numba's cache, not recompiled)"
+    )
 
 
 if __name__ == "__main__":

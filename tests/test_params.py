@@ -15,11 +15,17 @@ def test_every_field_documents_its_unit():
             assert "unit" in f.metadata and f.metadata["doc"], (cls, f.name)
 
 
-@pytest.mark.parametrize("cls,name,value", [
-    (Cantilever, "quality_factor", 0.1), (Cantilever, "drive_frequency", -1.0),
-    (Tip, "cutoff_distance", 0.0), (Polymer, "relaxation_time", float("nan")),
-    (Experiment, "free_amplitude", -1e-9), (Polymer, "j0_fext", -1e-9),
-])
+@pytest.mark.parametrize(
+    "cls,name,value",
+    [
+        (Cantilever, "quality_factor", 0.1),
+        (Cantilever, "drive_frequency", -1.0),
+        (Tip, "cutoff_distance", 0.0),
+        (Polymer, "relaxation_time", float("nan")),
+        (Experiment, "free_amplitude", -1e-9),
+        (Polymer, "j0_fext", -1e-9),
+    ],
+)
 def test_invalid_values_name_parameter_value_and_range(cls, name, value):
     with pytest.raises(ValueError) as e:
         cls(**{name: value})

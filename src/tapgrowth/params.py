@@ -29,12 +29,25 @@ __all__ = [
 ]
 
 
-def _f(default: Any, unit: str, symbol: str, doc: str, low: float | None = None,
-       high: float | None = None, *, low_inclusive: bool = False) -> Any:
+def _f(
+    default: Any,
+    unit: str,
+    symbol: str,
+    doc: str,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_inclusive: bool = False,
+) -> Any:
     return field(
         default=default,
-        metadata={"unit": unit, "symbol": symbol, "doc": doc, "range": (low, high),
-                  "low_inclusive": low_inclusive},
+        metadata={
+            "unit": unit,
+            "symbol": symbol,
+            "doc": doc,
+            "range": (low, high),
+            "low_inclusive": low_inclusive,
+        },
     )
 
 
@@ -81,8 +94,12 @@ def describe(obj: Any) -> dict[str, dict[str, Any]]:
             for k, d in describe(v).items():
                 out[k] = d
         else:
-            out[f.name] = {"value": v, "unit": f.metadata.get("unit", ""),
-                           "symbol": f.metadata.get("symbol", ""), "doc": f.metadata.get("doc", "")}
+            out[f.name] = {
+                "value": v,
+                "unit": f.metadata.get("unit", ""),
+                "symbol": f.metadata.get("symbol", ""),
+                "doc": f.metadata.get("doc", ""),
+            }
     return out
 
 
@@ -93,8 +110,9 @@ class Cantilever:
     resonance_frequency: float = _f(293.23e3, "Hz", "ν_r", "resonance frequency", 0.0)
     quality_factor: float = _f(450.0, "", "Q", "quality factor", 0.5)
     drive_frequency: float = _f(292.57e3, "Hz", "ν", "drive frequency (T = 1/ν)", 0.0)
-    spring_constant: float = _f(40.0, "N/m", "k_c", "spring constant (not stated by the paper)",
-                                0.0)
+    spring_constant: float = _f(
+        40.0, "N/m", "k_c", "spring constant (not stated by the paper)", 0.0
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -137,8 +155,9 @@ class Tip:
     hamaker_constant: float = _f(5e-20, "J", "H", "Hamaker constant", 0.0)
     tip_radius: float = _f(10e-9, "m", "R", "tip radius of curvature", 0.0)
     contact_distance: float = _f(0.165e-9, "m", "a_0", "contact distance of Eq. 5", 0.0)
-    cutoff_distance: float = _f(3e-9, "m", "d_c", "distance beyond which the force is neglected",
-                                0.0)
+    cutoff_distance: float = _f(
+        3e-9, "m", "d_c", "distance beyond which the force is neglected", 0.0
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -158,21 +177,25 @@ class Polymer:
     the exact cycle average of Eq. 5, and defaults there to J0·F_ext / F_ext(a_0).
     """
 
-    j0_fext: float = _f(15e-9, "m", "J_0 F_ext", "creep amplitude times the tip force", 0.0,
-                        low_inclusive=True)
-    relaxation_time: float = _f(143e-6, "s", "τ_N", "relaxation time of the creep function",
-                                0.0)
+    j0_fext: float = _f(
+        15e-9, "m", "J_0 F_ext", "creep amplitude times the tip force", 0.0, low_inclusive=True
+    )
+    relaxation_time: float = _f(143e-6, "s", "τ_N", "relaxation time of the creep function", 0.0)
     compliance: float | None = _f(None, "m/N", "J_0", "creep compliance (optional)", 0.0)
 
     def __post_init__(self) -> None:
         _validate(self)
 
     @classmethod
-    def from_compliance(cls, compliance: float, external_force: float,
-                        relaxation_time: float) -> Polymer:
+    def from_compliance(
+        cls, compliance: float, external_force: float, relaxation_time: float
+    ) -> Polymer:
         """Build from J0 [m/N] and F_ext [N] given separately."""
-        return cls(j0_fext=compliance * external_force, relaxation_time=relaxation_time,
-                   compliance=compliance)
+        return cls(
+            j0_fext=compliance * external_force,
+            relaxation_time=relaxation_time,
+            compliance=compliance,
+        )
 
     def compliance_for(self, tip: Tip) -> float:
         """J0 [m/N]: the given one, else J0·F_ext / F_ext(a_0)."""
@@ -186,10 +209,12 @@ class Experiment:
     """The retraction (Sec. II.A): free amplitude, piezo velocity, how long."""
 
     free_amplitude: float = _f(10e-9, "m", "A_f", "free oscillation amplitude", 0.0)
-    piezo_velocity: float = _f(400e-9, "m/s", "v_p", "retraction velocity of the sample", 0.0,
-                               low_inclusive=True)
-    duration: float | None = _f(None, "s", "t_max",
-                                "simulated time; None: until recovery, at most the scan", 0.0)
+    piezo_velocity: float = _f(
+        400e-9, "m/s", "v_p", "retraction velocity of the sample", 0.0, low_inclusive=True
+    )
+    duration: float | None = _f(
+        None, "s", "t_max", "simulated time; None: until recovery, at most the scan", 0.0
+    )
     retract_distance: float = _f(20e-9, "m", "", "scan size bounding the default duration", 0.0)
 
     def __post_init__(self) -> None:

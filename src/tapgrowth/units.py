@@ -95,8 +95,17 @@ def scale_to_si(unit: str, si_unit: str) -> float:
         raise UnitError(f"unit {unit!r} is not convertible to {si_unit!r}") from None
 
 
-_PREFIXES = [(1e-15, "f"), (1e-12, "p"), (1e-9, "n"), (1e-6, "u"), (1e-3, "m"), (1.0, ""),
-             (1e3, "k"), (1e6, "M"), (1e9, "G")]
+_PREFIXES = [
+    (1e-15, "f"),
+    (1e-12, "p"),
+    (1e-9, "n"),
+    (1e-6, "u"),
+    (1e-3, "m"),
+    (1.0, ""),
+    (1e3, "k"),
+    (1e6, "M"),
+    (1e9, "G"),
+]
 
 
 def format_si(value: float, unit: str, digits: int = 4) -> str:

@@ -11,8 +11,15 @@ from click.testing import CliRunner
 
 from tapgrowth.cli import main
 
-SUMMARY_KEYS = {"min_amplitude_m", "time_of_min_s", "initial_growth_rate_m_per_s",
-                "slope_10_90_m_per_s", "recovery_time_s", "collapsed", "collapse_time_s"}
+SUMMARY_KEYS = {
+    "min_amplitude_m",
+    "time_of_min_s",
+    "initial_growth_rate_m_per_s",
+    "slope_10_90_m_per_s",
+    "recovery_time_s",
+    "collapsed",
+    "collapse_time_s",
+}
 
 
 def run(*args):
@@ -39,10 +46,28 @@ def test_collapse_json_and_null():
 
 
 def test_units_on_the_command_line_are_equivalent():
-    a = json.loads(run("--free-amplitude", "12nm", "--relaxation-time", "143us",
-                       "--piezo-velocity", "400nm/s", "--json").stdout)
-    b = json.loads(run("--free-amplitude", "0.012um", "--relaxation-time", "0.143ms",
-                       "--piezo-velocity", "4e-7", "--json").stdout)
+    a = json.loads(
+        run(
+            "--free-amplitude",
+            "12nm",
+            "--relaxation-time",
+            "143us",
+            "--piezo-velocity",
+            "400nm/s",
+            "--json",
+        ).stdout
+    )
+    b = json.loads(
+        run(
+            "--free-amplitude",
+            "0.012um",
+            "--relaxation-time",
+            "0.143ms",
+            "--piezo-velocity",
+            "4e-7",
+            "--json",
+        ).stdout
+    )
     assert a["summary"].keys() == b["summary"].keys()
     for key, va in a["summary"].items():
         vb = b["summary"][key]
@@ -63,16 +88,23 @@ def test_out_writes_files(tmp_path):
     assert set(json.loads((out / "summary.json").read_text())["summary"]) == SUMMARY_KEYS
 
 
-@pytest.mark.parametrize("args,fragment", [
-    (["--free-amplitude", "-3nm"], "free_amplitude"),
-    (["--free-amplitude", "3s"], "--free-amplitude"),
-    (["--relaxation-time", "abc"], "--relaxation-time"),
-    (["--duration", "1ns"], "duration"),
-])
+@pytest.mark.parametrize(
+    "args,fragment",
+    [
+        (["--free-amplitude", "-3nm"], "free_amplitude"),
+        (["--free-amplitude", "3s"], "--free-amplitude"),
+        (["--relaxation-time", "abc"], "--relaxation-time"),
+        (["--duration", "1ns"], "duration"),
+    ],
+)
 def test_bad_input_exit_2_one_line_no_files(tmp_path, args, fragment):
     out = tmp_path / "never"
-    proc = subprocess.run([sys.executable, "-m", "tapgrowth", "simulate", *args, "--out",
-                           str(out)], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tapgrowth", "simulate", *args, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and fragment in lines[0]
@@ -83,7 +115,11 @@ def test_bad_input_exit_2_one_line_no_files(tmp_path, args, fragment):
 def test_out_is_a_file(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")
-    proc = subprocess.run([sys.executable, "-m", "tapgrowth", "simulate", "--out", str(f)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tapgrowth", "simulate", "--out", str(f)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and "not a directory" in proc.stderr
     assert f.read_text() == "x"

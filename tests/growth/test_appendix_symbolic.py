@@ -5,7 +5,8 @@ from __future__ import annotations
 import sympy as sp
 
 t, p_, beta, j0, fext, dc, af, vp, alpha = sp.symbols(
-    "t p beta J0 F_ext d_c A_f v_p alpha", positive=True)
+    "t p beta J0 F_ext d_c A_f v_p alpha", positive=True
+)
 
 
 def _constants():
@@ -33,7 +34,7 @@ def test_eq15_expansion():
 
 
 def test_a7_solves_a5_with_a6_and_a9_is_its_inverse():
-    P, c, beta_e, s_e = _constants()
+    _P, c, beta_e, s_e = _constants()
     K = fext / sp.pi * sp.sqrt(2 * dc / af)
     jp = j0 * beta / (p_ * (p_ + beta))
     hp = sp.symbols("h_p")
@@ -58,7 +59,7 @@ def test_a9_solves_the_linearized_kelvin_voigt_ode():
 
 
 def test_a10_and_the_two_readings_of_a11():
-    P, c, beta_e, s_e = _constants()
+    _P, c, beta_e, s_e = _constants()
     h = s_e * (1 - sp.exp(-beta_e * t)) - c * beta / beta_e * vp * t
     a10 = s_e * (1 - sp.exp(-beta_e * t)) - (1 + c * beta / beta_e) * vp * t
     assert sp.simplify(h - vp * t - a10) == 0

@@ -24,8 +24,11 @@ def _scipy_reference(p: GrowthParameters, t_eval: np.ndarray, static_force="rect
         amp, gap = (af, -z) if z < 0 else (af - z, 0.0)
         if static_force == "exact":
             j0 = p.polymer.j0_fext / tip.force_at_contact
-            return j0 * float(cycle_average_force(amp, tip.hamaker_constant, tip.tip_radius,
-                                                  tip.contact_distance, gap))
+            return j0 * float(
+                cycle_average_force(
+                    amp, tip.hamaker_constant, tip.tip_radius, tip.contact_distance, gap
+                )
+            )
         return p.polymer.j0_fext * float(residence_fraction(amp, dc, gap))
 
     # scaled: h in nm, t in us, so that the tolerances mean something
@@ -34,8 +37,15 @@ def _scipy_reference(p: GrowthParameters, t_eval: np.ndarray, static_force="rect
         h = y[0] * 1e-9
         return [(source(h - vp * t) - h) / tau * 1e-6 / 1e-9]
 
-    sol = solve_ivp(rhs, (0, t_eval[-1] * 1e6), [0.0], method="Radau", t_eval=t_eval * 1e6,
-                    rtol=1e-11, atol=1e-13)
+    sol = solve_ivp(
+        rhs,
+        (0, t_eval[-1] * 1e6),
+        [0.0],
+        method="Radau",
+        t_eval=t_eval * 1e6,
+        rtol=1e-11,
+        atol=1e-13,
+    )
     return sol.y[0] * 1e-9
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -61,8 +62,7 @@ def test_kelvin_voigt_reading_is_eq11_at_cycle_ends_for_a_constant_source():
     p = P0.replace(j0_fext=1e-15, piezo_velocity=0.0, duration=1e-3)
     r = simulate(p, "map", reading="kelvin-voigt")
     s = 1e-15 * math.acos(0.7) / math.pi
-    assert np.allclose(r.height, s * -np.expm1(-r.time / p.polymer.relaxation_time),
-                       rtol=1e-6)
+    assert np.allclose(r.height, s * -np.expm1(-r.time / p.polymer.relaxation_time), rtol=1e-6)
 
 
 def test_literal_reading_grows_without_bound_and_collapses():
@@ -81,7 +81,7 @@ def test_collapse_saturate_goes_on():
     assert r.summary.collapsed
     assert r.time[-1] >= 2e-3 - p.cantilever.period
     assert np.all(np.isfinite(r.height))
-    assert np.all(r.residence_fraction[r.summary.collapse_cycle:] == 1.0)
+    assert np.all(r.residence_fraction[r.summary.collapse_cycle :] == 1.0)
 
 
 def test_already_collapsed_at_start():
@@ -116,11 +116,13 @@ def test_smaller_free_amplitude_deeper_minimum():
         r = simulate(P0.replace(free_amplitude=af), "map", reading="elapsed")
         assert not r.summary.collapsed
         drops.append(af - r.summary.min_amplitude)
-    assert all(a > b for a, b in zip(drops, drops[1:], strict=False))
+    assert all(a > b for a, b in itertools.pairwise(drops))
 
 
-@pytest.mark.parametrize("model,opts", [("map", {"reading": "elapsed"}),
-                                        ("map", {"reading": "kelvin-voigt"}), ("kv", {})])
+@pytest.mark.parametrize(
+    "model,opts",
+    [("map", {"reading": "elapsed"}), ("map", {"reading": "kelvin-voigt"}), ("kv", {})],
+)
 def test_fig8_ordering(model, opts):
     """Fig. 8: at v_p = 20 nm/s the minimum is slightly below the one at 400 nm/s."""
     p = P0.replace(j0_fext=14e-9, free_amplitude=15e-9)
@@ -134,8 +136,13 @@ def test_index_convention_of_line_under_eq12_is_a_one_cycle_shift():
     """Using z_{k-1} = h_{k-1} - k v_p T (as printed) instead of Eq. 14 changes h by O(v_p T)."""
     p = P0.replace(duration=200 * P0.cantilever.period)
     a = simulate(p, "map", reading="elapsed")
-    shifted = simulate(p.replace(free_amplitude=P0.experiment.free_amplitude
-                                 + P0.experiment.piezo_velocity * P0.cantilever.period),
-                       "map", reading="elapsed")
+    shifted = simulate(
+        p.replace(
+            free_amplitude=P0.experiment.free_amplitude
+            + P0.experiment.piezo_velocity * P0.cantilever.period
+        ),
+        "map",
+        reading="elapsed",
+    )
     # shifting every z by v_p T is the same as shifting A_f by v_p T: a ~1e-4 relative effect
     assert np.max(np.abs(a.height - shifted.height)) < 1e-3 * np.max(a.height)

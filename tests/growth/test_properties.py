@@ -12,16 +12,31 @@ from tapgrowth.units import parse_quantity
 
 params = st.builds(
     lambda af, s, tau, dc, vp: GrowthParameters().replace(
-        free_amplitude=af, j0_fext=s, relaxation_time=tau, cutoff_distance=dc,
-        piezo_velocity=vp, duration=2e-3),
-    af=st.floats(2e-9, 60e-9), s=st.floats(0.0, 30e-9), tau=st.floats(20e-6, 500e-6),
-    dc=st.floats(0.5e-9, 4e-9), vp=st.floats(0.0, 2e-6))
+        free_amplitude=af,
+        j0_fext=s,
+        relaxation_time=tau,
+        cutoff_distance=dc,
+        piezo_velocity=vp,
+        duration=2e-3,
+    ),
+    af=st.floats(2e-9, 60e-9),
+    s=st.floats(0.0, 30e-9),
+    tau=st.floats(20e-6, 500e-6),
+    dc=st.floats(0.5e-9, 4e-9),
+    vp=st.floats(0.0, 2e-6),
+)
 
-models = st.sampled_from([
-    ("map", {"reading": "literal"}), ("map", {"reading": "elapsed"}),
-    ("map", {"reading": "kelvin-voigt"}), ("kv", {}), ("kv", {"static_force": "exact"}),
-    ("map", {"reading": "elapsed", "continuation": "printed"}), ("linear", {}),
-])
+models = st.sampled_from(
+    [
+        ("map", {"reading": "literal"}),
+        ("map", {"reading": "elapsed"}),
+        ("map", {"reading": "kelvin-voigt"}),
+        ("kv", {}),
+        ("kv", {"static_force": "exact"}),
+        ("map", {"reading": "elapsed", "continuation": "printed"}),
+        ("linear", {}),
+    ]
+)
 
 
 @settings(max_examples=60)
@@ -38,8 +53,10 @@ def test_bounds_and_signs(p, m, saturate):
     assert np.all(np.diff(r.time) > 0)
     assert np.all(r.amplitude > 0)
     s = r.summary
-    assert s.min_amplitude <= p.experiment.free_amplitude * (1 + 1e-12) or \
-        opts.get("continuation") == "printed"
+    assert (
+        s.min_amplitude <= p.experiment.free_amplitude * (1 + 1e-12)
+        or opts.get("continuation") == "printed"
+    )
     if s.collapsed:
         assert np.isfinite(s.collapse_time) and s.collapse_cycle >= 0
 
@@ -54,8 +71,11 @@ def test_invariant_under_input_units(af_nm, u, tu):
     tunit, per_s = tu
     af_text = f"{af_nm * 1e-9 * per_m!r}{unit}"
     tau_text = f"{143e-6 * per_s!r}{tunit}"
-    a = GrowthParameters().replace(free_amplitude=parse_quantity(af_text, "m"),
-                                   relaxation_time=parse_quantity(tau_text, "s"))
+    a = GrowthParameters().replace(
+        free_amplitude=parse_quantity(af_text, "m"), relaxation_time=parse_quantity(tau_text, "s")
+    )
     b = GrowthParameters().replace(free_amplitude=af_nm * 1e-9, relaxation_time=143e-6)
     ra, rb = simulate(a, "kv"), simulate(b, "kv")
-    assert abs(ra.summary.min_amplitude - rb.summary.min_amplitude) <= 1e-9 * rb.summary.min_amplitude
+    assert (
+        abs(ra.summary.min_amplitude - rb.summary.min_amplitude) <= 1e-9 * rb.summary.min_amplitude
+    )

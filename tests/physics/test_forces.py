@@ -39,14 +39,17 @@ def test_cycle_average_matches_quadrature(amp, offset):
         return float(vdw_force_time(t, amp, w, H, R, A0, offset))
 
     # the integrand is sharply peaked at t = 0: split there
-    avg = (quad(f, 0, 0.5, limit=400, epsabs=0, epsrel=1e-12)[0]
-           + quad(f, 0.5, 1.0, limit=400, epsabs=0, epsrel=1e-12)[0])
+    avg = (
+        quad(f, 0, 0.5, limit=400, epsabs=0, epsrel=1e-12)[0]
+        + quad(f, 0.5, 1.0, limit=400, epsabs=0, epsrel=1e-12)[0]
+    )
     assert float(cycle_average_force(amp, H, R, A0, offset)) == pytest.approx(avg, rel=1e-8)
 
 
 def test_eq5_closest_approach_is_contact():
     assert float(vdw_force_time(0.0, 10e-9, 1.0, H, R, A0)) == pytest.approx(
-        float(vdw_force(A0, H, R)))
+        float(vdw_force(A0, H, R))
+    )
 
 
 def test_dmt_continuous_at_contact():

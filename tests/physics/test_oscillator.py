@@ -48,7 +48,8 @@ def test_ring_down_time_matches_paper_and_exposes_beta_misprint():
     assert tau == pytest.approx(4.9e-4, rel=0.01)
     # The paper's "beta = nu_r/2Q" (Sec. II.B) would give a time 2*pi longer:
     assert 1 / (lever.resonance_frequency / (2 * lever.quality_factor)) == pytest.approx(
-        3.07e-3, rel=0.01)
+        3.07e-3, rel=0.01
+    )
     assert lever.ring_down_time == pytest.approx(tau)
 
 

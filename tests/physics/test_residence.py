@@ -58,15 +58,18 @@ def test_linearized_residence_is_first_order():
     z = 0.5e-9
     af = 300e-9
     d_exact = float(residence_fraction(af - z, dc)) - float(residence_fraction(af, dc))
-    d_lin = float(residence_fraction_linear(z, af, dc)) - float(residence_fraction_linear(0, af, dc))
+    d_lin = float(residence_fraction_linear(z, af, dc)) - float(
+        residence_fraction_linear(0, af, dc)
+    )
     assert d_lin == pytest.approx(d_exact, rel=0.02)
 
 
 def _numeric_cosine_coefficients(f, n_terms, n=2**16):
     t = np.arange(n) / n  # T = 1
     y = f(t)
-    return np.array([np.mean(y)] + [2 * np.mean(y * np.cos(2 * np.pi * k * t))
-                                     for k in range(1, n_terms + 1)])
+    return np.array(
+        [np.mean(y)] + [2 * np.mean(y * np.cos(2 * np.pi * k * t)) for k in range(1, n_terms + 1)]
+    )
 
 
 def test_centred_pulse_coefficients():
@@ -77,8 +80,10 @@ def test_centred_pulse_coefficients():
     # the series converges to the pulse in mean square
     t = np.linspace(0, 1, 20001)
     pulse = rectangular_pulse(t, 1.0, phi)
-    errs = [np.mean((fourier_series(t, 1.0, fourier_coefficients(phi, n)) - pulse) ** 2)
-            for n in (10, 100, 1000)]
+    errs = [
+        np.mean((fourier_series(t, 1.0, fourier_coefficients(phi, n)) - pulse) ** 2)
+        for n in (10, 100, 1000)
+    ]
     assert errs[0] > errs[1] > errs[2]
     assert errs[2] < 1e-3
 

@@ -58,7 +58,14 @@ def test_eq10_with_eq9_is_the_kelvin_voigt_equation():
 
     t = np.linspace(0, 5e-4, 3001)
     h_hered = hereditary_height(t, force, lambda s: creep_compliance(s, j0, tau))
-    sol = solve_ivp(lambda s, y: (j0 * force(np.array([s]))[0] - y) / tau, (0, t[-1]), [0.0],
-                    t_eval=t, rtol=1e-10, atol=1e-20, max_step=1e-6)
+    sol = solve_ivp(
+        lambda s, y: (j0 * force(np.array([s]))[0] - y) / tau,
+        (0, t[-1]),
+        [0.0],
+        t_eval=t,
+        rtol=1e-10,
+        atol=1e-20,
+        max_step=1e-6,
+    )
     # the discrete superposition has an O(dt) lag; compare to that accuracy
     assert np.max(np.abs(h_hered - sol.y[0])) < 0.01 * np.max(np.abs(sol.y[0]))

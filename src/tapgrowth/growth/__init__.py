@@ -96,26 +96,53 @@ def _n_cycles(params: GrowthParameters) -> tuple[int, bool]:
 
 
 def _initial_rate(params: GrowthParameters, c: dict[str, Any]) -> float:
-    _, _, src, _ = evaluate_source(0.0, c["free_amplitude"], c["cutoff"], c["contact"],
-                                   c["hamaker_radius"], c["gain"], c["static_mode"],
-                                   c["continuation"])
+    _, _, src, _ = evaluate_source(
+        0.0,
+        c["free_amplitude"],
+        c["cutoff"],
+        c["contact"],
+        c["hamaker_radius"],
+        c["gain"],
+        c["static_mode"],
+        c["continuation"],
+    )
     return src / params.polymer.relaxation_time
 
 
-def _finish(params: GrowthParameters, model: str, options: dict[str, Any], t: np.ndarray,
-            h: np.ndarray, z: np.ndarray, amp: np.ndarray, phi: np.ndarray, rate0: float,
-            collapse_time: float, collapse_cycle: int) -> GrowthResult:
+def _finish(
+    params: GrowthParameters,
+    model: str,
+    options: dict[str, Any],
+    t: np.ndarray,
+    h: np.ndarray,
+    z: np.ndarray,
+    amp: np.ndarray,
+    phi: np.ndarray,
+    rate0: float,
+    collapse_time: float,
+    collapse_cycle: int,
+) -> GrowthResult:
     from tapgrowth import __version__
 
     piezo = params.experiment.piezo_velocity * t
     collapsed = collapse_cycle >= 0
-    summary = summarize(t, amp, z, params.experiment.free_amplitude, rate0, collapsed,
-                        collapse_time, collapse_cycle)
-    arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (t, piezo, h, z, amp, phi)]
-    for a in arrays:
-        a.setflags(write=False)
-    return GrowthResult(*arrays, parameters=params, model=model, options=options,
-                        summary=summary, version=__version__)
+    summary = summarize(
+        t, amp, z, params.experiment.free_amplitude, rate0, collapsed, collapse_time, collapse_cycle
+    )
+    names = ("time", "piezo", "height", "z", "amplitude", "residence_fraction")
+    arrays: dict[str, Any] = {}
+    for name, a in zip(names, (t, piezo, h, z, amp, phi), strict=True):
+        arr = np.ascontiguousarray(a, dtype=np.float64)
+        arr.setflags(write=False)
+        arrays[name] = arr
+    return GrowthResult(
+        **arrays,
+        parameters=params,
+        model=model,
+        options=options,
+        summary=summary,
+        version=__version__,
+    )
 
 
 def _check_collapse_option(on_collapse: str) -> bool:
@@ -124,10 +151,14 @@ def _check_collapse_option(on_collapse: str) -> bool:
     return on_collapse == "saturate"
 
 
-def simulate_map(params: GrowthParameters, *, reading: Reading = "elapsed",
-                 static_force: StaticForce = "rectangular",
-                 continuation: Continuation = "physical",
-                 on_collapse: OnCollapse = "stop") -> GrowthResult:
+def simulate_map(
+    params: GrowthParameters,
+    *,
+    reading: Reading = "elapsed",
+    static_force: StaticForce = "rectangular",
+    continuation: Continuation = "physical",
+    on_collapse: OnCollapse = "stop",
+) -> GrowthResult:
     """The cycle-by-cycle map of Eqs. 12-14 (see :mod:`tapgrowth.growth.cyclemap`)."""
     if reading not in READINGS:
         raise ValueError(f"reading = {reading!r}: must be one of {list(READINGS)}")
@@ -136,24 +167,55 @@ def simulate_map(params: GrowthParameters, *, reading: Reading = "elapsed",
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
     tau = params.polymer.relaxation_time
-    n, h, z, amp, phi, kc = run_map(n_max, T, tau, params.experiment.piezo_velocity,
-                                    c["free_amplitude"], c["cutoff"], c["contact"],
-                                    c["hamaker_radius"], c["gain"], c["static_mode"],
-                                    c["continuation"], READINGS[reading], stop, saturate)
+    n, h, z, amp, phi, kc = run_map(
+        n_max,
+        T,
+        tau,
+        params.experiment.piezo_velocity,
+        c["free_amplitude"],
+        c["cutoff"],
+        c["contact"],
+        c["hamaker_radius"],
+        c["gain"],
+        c["static_mode"],
+        c["continuation"],
+        READINGS[reading],
+        stop,
+        saturate,
+    )
     sl = slice(0, n + 1)
     t = np.arange(n + 1) * T
     # dh/dt at 0+: the map's first increment over one period
     rate0 = float(h[1] / T) if n >= 1 else _initial_rate(params, c)
-    opts = {"reading": reading, "static_force": static_force, "continuation": continuation,
-            "on_collapse": on_collapse}
-    return _finish(params, "map", opts, t, h[sl], z[sl], amp[sl], phi[sl], rate0,
-                   kc * T if kc >= 0 else math.nan, int(kc))
+    opts = {
+        "reading": reading,
+        "static_force": static_force,
+        "continuation": continuation,
+        "on_collapse": on_collapse,
+    }
+    return _finish(
+        params,
+        "map",
+        opts,
+        t,
+        h[sl],
+        z[sl],
+        amp[sl],
+        phi[sl],
+        rate0,
+        kc * T if kc >= 0 else math.nan,
+        int(kc),
+    )
 
 
-def simulate_continuous(params: GrowthParameters, *, static_force: StaticForce = "rectangular",
-                        continuation: Continuation = "physical",
-                        on_collapse: OnCollapse = "stop",
-                        steps_per_cycle: int = 0) -> GrowthResult:
+def simulate_continuous(
+    params: GrowthParameters,
+    *,
+    static_force: StaticForce = "rectangular",
+    continuation: Continuation = "physical",
+    on_collapse: OnCollapse = "stop",
+    steps_per_cycle: int = 0,
+) -> GrowthResult:
     """The Kelvin-Voigt equation with the exact residence time
     (see :mod:`tapgrowth.growth.continuous`).
 
@@ -166,20 +228,51 @@ def simulate_continuous(params: GrowthParameters, *, static_force: StaticForce =
     c = _common(params, static_force, continuation)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
-    n, t, h, z, amp, phi, tc, n_steps = run_continuous(
-        n_max, int(steps_per_cycle), T, params.polymer.relaxation_time,
-        params.experiment.piezo_velocity, c["free_amplitude"], c["cutoff"], c["contact"],
-        c["hamaker_radius"], c["gain"], c["static_mode"], c["continuation"], stop, saturate)
+    n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
+        n_max,
+        int(steps_per_cycle),
+        T,
+        params.polymer.relaxation_time,
+        params.experiment.piezo_velocity,
+        c["free_amplitude"],
+        c["cutoff"],
+        c["contact"],
+        c["hamaker_radius"],
+        c["gain"],
+        c["static_mode"],
+        c["continuation"],
+        stop,
+        saturate,
+    )
     sl = slice(0, n + 1)
-    kc = int(math.floor(tc / T)) + 1 if tc >= 0 else -1
-    opts = {"static_force": static_force, "continuation": continuation,
-            "on_collapse": on_collapse, "steps_per_cycle": steps_per_cycle}
-    return _finish(params, "kv", opts, t[sl], h[sl], z[sl], amp[sl], phi[sl],
-                   _initial_rate(params, c), tc if tc >= 0 else math.nan, kc)
+    kc = math.floor(tc / T) + 1 if tc >= 0 else -1
+    opts = {
+        "static_force": static_force,
+        "continuation": continuation,
+        "on_collapse": on_collapse,
+        "steps_per_cycle": steps_per_cycle,
+    }
+    return _finish(
+        params,
+        "kv",
+        opts,
+        t[sl],
+        h[sl],
+        z[sl],
+        amp[sl],
+        phi[sl],
+        _initial_rate(params, c),
+        tc if tc >= 0 else math.nan,
+        kc,
+    )
 
 
-def simulate_linear(params: GrowthParameters, *, variant: Literal["a9", "eq16"] = "a9",
-                    on_collapse: OnCollapse = "stop") -> GrowthResult:
+def simulate_linear(
+    params: GrowthParameters,
+    *,
+    variant: Literal["a9", "eq16"] = "a9",
+    on_collapse: OnCollapse = "stop",
+) -> GrowthResult:
     """The linearized solution: Eq. A9/A10 (``variant="a9"``) or Eq. 16 (``"eq16"``,
     constant residence time).  Sampled once per cycle like the other models.
 
@@ -218,29 +311,54 @@ def simulate_linear(params: GrowthParameters, *, variant: Literal["a9", "eq16"] 
     if stop:
         pos = np.flatnonzero(z[: n + 1] > 0)
         if pos.size:
-            rec = np.flatnonzero(z[pos[0]: n + 1] <= 0)
+            rec = np.flatnonzero(z[pos[0] : n + 1] <= 0)
             if rec.size:
                 n = min(n, int(pos[0] + rec[0]))
     sl = slice(0, n + 1)
     opts = {"variant": variant, "on_collapse": on_collapse}
-    return _finish(params, "linear", opts, t[sl], h[sl], z[sl], amp[sl], phi[sl], rate0,
-                   kc * T if kc >= 0 else math.nan, kc)
+    return _finish(
+        params,
+        "linear",
+        opts,
+        t[sl],
+        h[sl],
+        z[sl],
+        amp[sl],
+        phi[sl],
+        rate0,
+        kc * T if kc >= 0 else math.nan,
+        kc,
+    )
 
 
 MODELS: dict[str, GrowthModel] = {
-    "map": GrowthModel("map", "cycle-by-cycle map", "Eqs. 12-14",
-                       ("reading", "static_force", "continuation", "on_collapse"), simulate_map),
-    "kv": GrowthModel("kv", "continuous Kelvin-Voigt model, exact residence time",
-                      "Eqs. 9-10 with Eq. 12",
-                      ("static_force", "continuation", "on_collapse", "steps_per_cycle"),
-                      simulate_continuous),
-    "linear": GrowthModel("linear", "linearized analytical solution", "Eqs. 15-16, A9-A10",
-                          ("variant", "on_collapse"), simulate_linear),
+    "map": GrowthModel(
+        "map",
+        "cycle-by-cycle map",
+        "Eqs. 12-14",
+        ("reading", "static_force", "continuation", "on_collapse"),
+        simulate_map,
+    ),
+    "kv": GrowthModel(
+        "kv",
+        "continuous Kelvin-Voigt model, exact residence time",
+        "Eqs. 9-10 with Eq. 12",
+        ("static_force", "continuation", "on_collapse", "steps_per_cycle"),
+        simulate_continuous,
+    ),
+    "linear": GrowthModel(
+        "linear",
+        "linearized analytical solution",
+        "Eqs. 15-16, A9-A10",
+        ("variant", "on_collapse"),
+        simulate_linear,
+    ),
 }
 
 
-def simulate(params: GrowthParameters | None = None, model: str = "kv",
-             **options: Any) -> GrowthResult:
+def simulate(
+    params: GrowthParameters | None = None, model: str = "kv", **options: Any
+) -> GrowthResult:
     """Run growth model ``model`` (``"map"``, ``"kv"``, ``"linear"``) on ``params``.
 
     Options by model: see :data:`MODELS` (``reading`` for the map; ``static_force``,
@@ -254,6 +372,7 @@ def simulate(params: GrowthParameters | None = None, model: str = "kv",
     m = MODELS[model]
     unknown = set(options) - set(m.options)
     if unknown:
-        raise ValueError(f"model {model!r} takes no option {sorted(unknown)}; it takes "
-                         f"{list(m.options)}")
+        raise ValueError(
+            f"model {model!r} takes no option {sorted(unknown)}; it takes {list(m.options)}"
+        )
     return m.run(params, **options)

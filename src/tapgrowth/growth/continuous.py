@@ -41,19 +41,42 @@ _J_MAX = 3
 
 
 @numba.njit(cache=True, inline="always")
-def _rhs(h: float, t: float, tau: float, vp: float, free_amplitude: float, cutoff: float,
-         contact: float, hamaker_radius: float, gain: float, static_mode: int,
-         continuation: int) -> float:  # pragma: no cover - compiled
-    _, _, src, _ = evaluate_source(h - vp * t, free_amplitude, cutoff, contact, hamaker_radius,
-                                   gain, static_mode, continuation)
+def _rhs(
+    h: float,
+    t: float,
+    tau: float,
+    vp: float,
+    free_amplitude: float,
+    cutoff: float,
+    contact: float,
+    hamaker_radius: float,
+    gain: float,
+    static_mode: int,
+    continuation: int,
+) -> float:  # pragma: no cover - compiled
+    _, _, src, _ = evaluate_source(
+        h - vp * t, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
+    )
     return (src - h) / tau
 
 
 @numba.njit(cache=True)
-def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxation_time: float,
-                   piezo_velocity: float, free_amplitude: float, cutoff: float, contact: float,
-                   hamaker_radius: float, gain: float, static_mode: int, continuation: int,
-                   stop_at_recovery: bool, saturate: bool):  # pragma: no cover - compiled
+def run_continuous(
+    n_cycles: int,
+    steps_per_cycle: int,
+    period: float,
+    relaxation_time: float,
+    piezo_velocity: float,
+    free_amplitude: float,
+    cutoff: float,
+    contact: float,
+    hamaker_radius: float,
+    gain: float,
+    static_mode: int,
+    continuation: int,
+    stop_at_recovery: bool,
+    saturate: bool,
+):  # pragma: no cover - compiled
     """Integrate for at most ``n_cycles`` periods.
 
     Returns ``(n, t, h, z, amp, phi, collapse_time, n_steps)``: n + 1 valid samples; the last
@@ -64,8 +87,9 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
     z = np.zeros(n_cycles + 1)
     amp = np.zeros(n_cycles + 1)
     phi = np.zeros(n_cycles + 1)
-    a0, p0, _, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius, gain,
-                                    static_mode, continuation)
+    a0, p0, _, c0 = evaluate_source(
+        0.0, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
+    )
     amp[0] = a0
     phi[0] = p0
     if c0:
@@ -78,8 +102,19 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
     j = 0
     hh = 0.0
     tt = 0.0
-    f0 = _rhs(hh, tt, tau, vp, free_amplitude, cutoff, contact, hamaker_radius, gain,
-              static_mode, continuation)
+    f0 = _rhs(
+        hh,
+        tt,
+        tau,
+        vp,
+        free_amplitude,
+        cutoff,
+        contact,
+        hamaker_radius,
+        gain,
+        static_mode,
+        continuation,
+    )
     collapse_time = -1.0
     positive = False
     n_steps = 0
@@ -110,12 +145,45 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
         rho_max = 0.0
         for _ in range(sub):
             k1 = f0
-            k2 = _rhs(hh + 0.5 * dt * k1, tt + 0.5 * dt, tau, vp, free_amplitude, cutoff,
-                      contact, hamaker_radius, gain, static_mode, continuation)
-            k3 = _rhs(hh + 0.5 * dt * k2, tt + 0.5 * dt, tau, vp, free_amplitude, cutoff,
-                      contact, hamaker_radius, gain, static_mode, continuation)
-            k4 = _rhs(hh + dt * k3, tt + dt, tau, vp, free_amplitude, cutoff, contact,
-                      hamaker_radius, gain, static_mode, continuation)
+            k2 = _rhs(
+                hh + 0.5 * dt * k1,
+                tt + 0.5 * dt,
+                tau,
+                vp,
+                free_amplitude,
+                cutoff,
+                contact,
+                hamaker_radius,
+                gain,
+                static_mode,
+                continuation,
+            )
+            k3 = _rhs(
+                hh + 0.5 * dt * k2,
+                tt + 0.5 * dt,
+                tau,
+                vp,
+                free_amplitude,
+                cutoff,
+                contact,
+                hamaker_radius,
+                gain,
+                static_mode,
+                continuation,
+            )
+            k4 = _rhs(
+                hh + dt * k3,
+                tt + dt,
+                tau,
+                vp,
+                free_amplitude,
+                cutoff,
+                contact,
+                hamaker_radius,
+                gain,
+                static_mode,
+                continuation,
+            )
             n_steps += 1
             d21 = k2 - k1
             if abs(d21) > 1e-10 * (abs(k1) + abs(k2)) and abs(d21) > 1e-280:
@@ -131,8 +199,19 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
             if abs(hh) < tiny:
                 hh = 0.0  # a relaxed protuberance: keep out of denormal arithmetic
             tt = tt + dt
-            f0 = _rhs(hh, tt, tau, vp, free_amplitude, cutoff, contact, hamaker_radius, gain,
-                      static_mode, continuation)
+            f0 = _rhs(
+                hh,
+                tt,
+                tau,
+                vp,
+                free_amplitude,
+                cutoff,
+                contact,
+                hamaker_radius,
+                gain,
+                static_mode,
+                continuation,
+            )
         if rejected:
             hh = h_start
             tt = t_start
@@ -156,8 +235,9 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
                 hk = h00 * h_start + h10 * dt * f_start + h01 * hh + h11 * dt * f0
                 tk = t_start + i * period
             zk = hk - vp * tk
-            a, p, _, col = evaluate_source(zk, free_amplitude, cutoff, contact, hamaker_radius,
-                                           gain, static_mode, continuation)
+            a, p, _, col = evaluate_source(
+                zk, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
+            )
             t[kk] = tk
             h[kk] = hk
             z[kk] = zk
@@ -192,7 +272,7 @@ def run_continuous(n_cycles: int, steps_per_cycle: int, period: float, relaxatio
                 j = _J_MAX
             else:
                 r = _RHO_TARGET / (rho_max * period)
-                jn = int(math.floor(math.log2(r))) if r > 0 else _J_MIN
+                jn = math.floor(math.log2(r)) if r > 0 else _J_MIN
                 j = min(_J_MAX, max(_J_MIN, jn))
     if not finished:
         n = k

@@ -36,10 +36,22 @@ READINGS = {"literal": 0, "elapsed": 1, "kelvin-voigt": 2}
 
 
 @numba.njit(cache=True)
-def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity: float,
-            free_amplitude: float, cutoff: float, contact: float, hamaker_radius: float,
-            gain: float, static_mode: int, continuation: int, reading: int,
-            stop_at_recovery: bool, saturate: bool):  # pragma: no cover - compiled
+def run_map(
+    n_cycles: int,
+    period: float,
+    relaxation_time: float,
+    piezo_velocity: float,
+    free_amplitude: float,
+    cutoff: float,
+    contact: float,
+    hamaker_radius: float,
+    gain: float,
+    static_mode: int,
+    continuation: int,
+    reading: int,
+    stop_at_recovery: bool,
+    saturate: bool,
+):  # pragma: no cover - compiled
     """Iterate the map for at most ``n_cycles`` cycles; the whole loop is compiled.
 
     Returns ``(n, h, z, amp, phi, collapse_cycle)``: the arrays hold n + 1 valid samples
@@ -51,8 +63,9 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
     phi = np.empty(n_cycles + 1)
     h[0] = 0.0
     z[0] = 0.0
-    a0, p0, src, c0 = evaluate_source(0.0, free_amplitude, cutoff, contact, hamaker_radius,
-                                      gain, static_mode, continuation)
+    a0, p0, src, c0 = evaluate_source(
+        0.0, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
+    )
     amp[0] = a0
     phi[0] = p0
     ratio = period / relaxation_time
@@ -79,8 +92,9 @@ def run_map(n_cycles: int, period: float, relaxation_time: float, piezo_velocity
         zk = hk - k * step
         h[k] = hk
         z[k] = zk
-        a, ph, src, col = evaluate_source(zk, free_amplitude, cutoff, contact, hamaker_radius,
-                                          gain, static_mode, continuation)
+        a, ph, src, col = evaluate_source(
+            zk, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
+        )
         amp[k] = a
         phi[k] = ph
         if col and collapse_cycle < 0:

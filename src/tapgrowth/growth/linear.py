@@ -35,9 +35,9 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "LinearCoefficients",
     "a9_height",
+    "a9_variant_z",
     "a10_z",
     "a11_z",
-    "a9_variant_z",
     "coefficients",
     "eq16_height",
     "p_from_j0fext",
@@ -49,8 +49,7 @@ class LinearCoefficients:
 
     __slots__ = ("P", "beta", "beta_e", "c", "s_e")
 
-    def __init__(self, p: float, beta: float, free_amplitude: float,
-                 piezo_velocity: float) -> None:
+    def __init__(self, p: float, beta: float, free_amplitude: float, piezo_velocity: float) -> None:
         self.beta = float(beta)
         self.P = float(p) / math.sqrt(free_amplitude)
         self.c = self.P / (2.0 * free_amplitude)
@@ -58,12 +57,17 @@ class LinearCoefficients:
         if self.beta_e == 0.0:
             self.s_e = math.inf
         else:
-            self.s_e = self.P * self.beta / self.beta_e * (
-                1.0 + piezo_velocity / (2.0 * free_amplitude * self.beta_e))
+            self.s_e = (
+                self.P
+                * self.beta
+                / self.beta_e
+                * (1.0 + piezo_velocity / (2.0 * free_amplitude * self.beta_e))
+            )
 
 
-def coefficients(p: float, beta: float, free_amplitude: float,
-                 piezo_velocity: float) -> LinearCoefficients:
+def coefficients(
+    p: float, beta: float, free_amplitude: float, piezo_velocity: float
+) -> LinearCoefficients:
     """The Appendix's β_e and S_e (below Eq. A9) for fit parameters p [m^1.5], β [1/s]."""
     return LinearCoefficients(p, beta, free_amplitude, piezo_velocity)
 
@@ -73,8 +77,13 @@ def p_from_j0fext(j0_fext: float, cutoff_distance: float) -> float:
     return j0_fext / math.pi * math.sqrt(2.0 * cutoff_distance)
 
 
-def eq16_height(t: ArrayLike, j0_fext: float, cutoff_distance: float, free_amplitude: float,
-                relaxation_time: float) -> NDArray:
+def eq16_height(
+    t: ArrayLike,
+    j0_fext: float,
+    cutoff_distance: float,
+    free_amplitude: float,
+    relaxation_time: float,
+) -> NDArray:
     """Eq. 16: h(t) = J0 F_ext (1/π) sqrt(2d_c/A_f) [1 − exp(−t/τ_N)] [m] (τ_res constant)."""
     t = np.asarray(t, dtype=float)
     P = j0_fext / math.pi * math.sqrt(2.0 * cutoff_distance / free_amplitude)
@@ -85,31 +94,35 @@ def _exp_part(t: NDArray, co: LinearCoefficients) -> NDArray:
     return co.s_e * -np.expm1(-co.beta_e * t)
 
 
-def a9_height(t: ArrayLike, p: float, beta: float, free_amplitude: float,
-              piezo_velocity: float) -> NDArray:
+def a9_height(
+    t: ArrayLike, p: float, beta: float, free_amplitude: float, piezo_velocity: float
+) -> NDArray:
     """Eq. A9: h(t) = S_e[1 − e^{−β_e t}] − c (β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
     return _exp_part(t, co) - co.c * co.beta / co.beta_e * piezo_velocity * t
 
 
-def a10_z(t: ArrayLike, p: float, beta: float, free_amplitude: float,
-          piezo_velocity: float) -> NDArray:
+def a10_z(
+    t: ArrayLike, p: float, beta: float, free_amplitude: float, piezo_velocity: float
+) -> NDArray:
     """Eq. A10: z(t) = h(t) − v_p t = S_e[1 − e^{−β_e t}] − (1 + c β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     return a9_height(t, p, beta, free_amplitude, piezo_velocity) - piezo_velocity * t
 
 
-def a11_z(t: ArrayLike, p: float, beta: float, alpha: float, free_amplitude: float,
-          piezo_velocity: float) -> NDArray:
+def a11_z(
+    t: ArrayLike, p: float, beta: float, alpha: float, free_amplitude: float, piezo_velocity: float
+) -> NDArray:
     """Eq. A11 as printed: z(t) = S_e[1 − e^{−β_e t}] − α(1 + c β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
     return _exp_part(t, co) - alpha * (1.0 + co.c * co.beta / co.beta_e) * piezo_velocity * t
 
 
-def a9_variant_z(t: ArrayLike, p: float, beta: float, alpha: float, free_amplitude: float,
-                 piezo_velocity: float) -> NDArray:
+def a9_variant_z(
+    t: ArrayLike, p: float, beta: float, alpha: float, free_amplitude: float, piezo_velocity: float
+) -> NDArray:
     """Eq. A9 with z = h − α v_p t: z(t) = S_e[1 − e^{−β_e t}] − (c β/β_e + α) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)

@@ -88,9 +88,16 @@ def _first_crossing(t: NDArray, y: NDArray, level: float) -> float:
     return float(t[i - 1] + frac * (t[i] - t[i - 1]))
 
 
-def summarize(time: NDArray, amplitude: NDArray, z: NDArray, free_amplitude: float,
-              initial_growth_rate: float, collapsed: bool, collapse_time: float,
-              collapse_cycle: int) -> GrowthSummary:
+def summarize(
+    time: NDArray,
+    amplitude: NDArray,
+    z: NDArray,
+    free_amplitude: float,
+    initial_growth_rate: float,
+    collapsed: bool,
+    collapse_time: float,
+    collapse_cycle: int,
+) -> GrowthSummary:
     """Build the :class:`GrowthSummary` of a trajectory (definitions in its docstring)."""
     i_min = int(np.argmin(amplitude))
     a_min = float(amplitude[i_min])
@@ -173,8 +180,20 @@ class GrowthResult:
 
     def columns(self) -> dict[str, NDArray[np.float64]]:
         """The trajectory as ``{column name: array}`` with the CSV column names (SI)."""
-        return dict(zip(self.COLUMNS, (self.time, self.piezo, self.height, self.z,
-                                       self.amplitude, self.residence_fraction), strict=True))
+        return dict(
+            zip(
+                self.COLUMNS,
+                (
+                    self.time,
+                    self.piezo,
+                    self.height,
+                    self.z,
+                    self.amplitude,
+                    self.residence_fraction,
+                ),
+                strict=True,
+            )
+        )
 
     def to_dataframe(self) -> pd.DataFrame:
         """The trajectory as a pandas DataFrame (columns named with their unit)."""
@@ -186,14 +205,18 @@ class GrowthResult:
         """The trajectory as an xarray Dataset on the ``time`` coordinate, units in attrs."""
         import xarray as xr
 
-        units = {"piezo": "m", "height": "m", "z": "m", "amplitude": "m",
-                 "residence_fraction": "1"}
+        units = {"piezo": "m", "height": "m", "z": "m", "amplitude": "m", "residence_fraction": "1"}
         ds = xr.Dataset(
             {k: ("time", getattr(self, k), {"units": u}) for k, u in units.items()},
             coords={"time": ("time", self.time, {"units": "s"})},
         )
-        ds.attrs.update({"model": self.model, "tapgrowth_version": self.version,
-                         **{f"option_{k}": str(v) for k, v in self.options.items()}})
+        ds.attrs.update(
+            {
+                "model": self.model,
+                "tapgrowth_version": self.version,
+                **{f"option_{k}": str(v) for k, v in self.options.items()},
+            }
+        )
         for k, d in describe(self.parameters).items():
             if d["value"] is not None:
                 ds.attrs[f"{k} [{d['unit']}]"] = d["value"]

@@ -36,9 +36,16 @@ CONTINUATIONS = {"physical": 0, "printed": 1}
 
 
 @numba.njit(cache=True)
-def evaluate_source(z: float, free_amplitude: float, cutoff: float, contact: float,
-                    hamaker_radius: float, gain: float, static_mode: int,
-                    continuation: int) -> tuple[float, float, float, bool]:
+def evaluate_source(
+    z: float,
+    free_amplitude: float,
+    cutoff: float,
+    contact: float,
+    hamaker_radius: float,
+    gain: float,
+    static_mode: int,
+    continuation: int,
+) -> tuple[float, float, float, bool]:
     """Return ``(amplitude, residence_fraction, source_height, collapsed)`` at sample top z.
 
     ``gain`` is J0·F_ext [m] for the rectangular/linearized force and J0 [m/N] for the exact
@@ -64,8 +71,9 @@ def evaluate_source(z: float, free_amplitude: float, cutoff: float, contact: flo
         collapsed = True
         amp = 0.5 * cutoff
     if static_mode == 2:
-        phi = math.sqrt(2.0 * cutoff / free_amplitude) / math.pi * (
-            1.0 + z / (2.0 * free_amplitude))
+        phi = (
+            math.sqrt(2.0 * cutoff / free_amplitude) / math.pi * (1.0 + z / (2.0 * free_amplitude))
+        )
         if phi < 0.0:
             phi = 0.0
     else:

@@ -38,9 +38,15 @@ def vdw_force(distance: ArrayLike, hamaker_constant: float, tip_radius: float) -
     return hamaker_constant * tip_radius / (6.0 * d**2)
 
 
-def vdw_force_time(t: ArrayLike, amplitude: float, angular_frequency: float,
-                   hamaker_constant: float, tip_radius: float, contact_distance: float = 0.165e-9,
-                   offset: float = 0.0) -> NDArray:
+def vdw_force_time(
+    t: ArrayLike,
+    amplitude: float,
+    angular_frequency: float,
+    hamaker_constant: float,
+    tip_radius: float,
+    contact_distance: float = 0.165e-9,
+    offset: float = 0.0,
+) -> NDArray:
     """Time dependence of the force on the sample [N], Eq. 5.
 
     F(t) = H R / (6 [A + a_0 + s − A cos(ωt)]²)
@@ -54,8 +60,13 @@ def vdw_force_time(t: ArrayLike, amplitude: float, angular_frequency: float,
 
 
 @numba.njit(cache=True)
-def cycle_average_force_scalar(amplitude: float, hamaker_constant: float, tip_radius: float,
-                               contact_distance: float, offset: float) -> float:
+def cycle_average_force_scalar(
+    amplitude: float,
+    hamaker_constant: float,
+    tip_radius: float,
+    contact_distance: float,
+    offset: float,
+) -> float:
     """Exact cycle average of Eq. 5 [N] (compiled scalar form of :func:`cycle_average_force`)."""
     c = amplitude + contact_distance + offset
     g = contact_distance + offset
@@ -63,8 +74,13 @@ def cycle_average_force_scalar(amplitude: float, hamaker_constant: float, tip_ra
     return hamaker_constant * tip_radius / 6.0 * c / (g * (g + 2.0 * amplitude)) ** 1.5
 
 
-def cycle_average_force(amplitude: ArrayLike, hamaker_constant: float, tip_radius: float,
-                        contact_distance: float = 0.165e-9, offset: ArrayLike = 0.0) -> NDArray:
+def cycle_average_force(
+    amplitude: ArrayLike,
+    hamaker_constant: float,
+    tip_radius: float,
+    contact_distance: float = 0.165e-9,
+    offset: ArrayLike = 0.0,
+) -> NDArray:
     """Exact time average over one period of the force of Eq. 5 [N].
 
     <F> = (1/T) ∫_0^T H R / (6 [c − A cos ωt]²) dt = (H R / 6) · c / (c² − A²)^{3/2},
@@ -80,20 +96,27 @@ def cycle_average_force(amplitude: ArrayLike, hamaker_constant: float, tip_radiu
     return hamaker_constant * tip_radius / 6.0 * c / (g * (g + 2.0 * a)) ** 1.5
 
 
-def dmt_contact_force(indentation: ArrayLike, effective_modulus: float, tip_radius: float,
-                      hamaker_constant: float, contact_distance: float) -> NDArray:
+def dmt_contact_force(
+    indentation: ArrayLike,
+    effective_modulus: float,
+    tip_radius: float,
+    hamaker_constant: float,
+    contact_distance: float,
+) -> NDArray:
     """DMT contact force [N], positive = repulsive, for indentation δ = a_0 − d ≥ 0.
 
     F = (4/3) E* sqrt(R) δ^{3/2} − H R / (6 a_0²): Hertz repulsion plus the adhesion force held
     at its contact value (Derjaguin-Muller-Toporov).  Continuous with −Eq. 4 at δ = 0.
     """
     delta = np.clip(np.asarray(indentation, dtype=float), 0.0, None)
-    return (4.0 / 3.0 * effective_modulus * math.sqrt(tip_radius) * delta**1.5
-            - hamaker_constant * tip_radius / (6.0 * contact_distance**2))
+    return 4.0 / 3.0 * effective_modulus * math.sqrt(
+        tip_radius
+    ) * delta**1.5 - hamaker_constant * tip_radius / (6.0 * contact_distance**2)
 
 
-def derjaguin_factor(height: ArrayLike, tip_radius: float,
-                     diameter: float | None = None) -> NDArray:
+def derjaguin_factor(
+    height: ArrayLike, tip_radius: float, diameter: float | None = None
+) -> NDArray:
     """Sphere-sphere over sphere-plane force ratio for a protuberance of height h (Sec. IV).
 
     Derjaguin: F = H R_eff/(6d²), R_eff = R R_p/(R + R_p) with R_p the radius of curvature of
@@ -109,8 +132,9 @@ def derjaguin_factor(height: ArrayLike, tip_radius: float,
     return ratio
 
 
-def derjaguin_factor_linear(height: ArrayLike, tip_radius: float,
-                            diameter: float | None = None) -> NDArray:
+def derjaguin_factor_linear(
+    height: ArrayLike, tip_radius: float, diameter: float | None = None
+) -> NDArray:
     """First-order expansion of :func:`derjaguin_factor` in h/R: 1 − 8 R h / Φ² (1 − 2h/R
     for Φ = 2R), the 'expansion in terms of h/R' of Sec. IV."""
     h = np.asarray(height, dtype=float)

@@ -10,8 +10,12 @@ from tapgrowth.params import Cantilever
 __all__ = ["adiabatic_rate_limits", "free_amplitude", "free_phase", "ring_down_time"]
 
 
-def free_amplitude(drive_amplitude: ArrayLike, drive_angular_frequency: ArrayLike,
-                   resonance_angular_frequency: float, damping_rate: float) -> NDArray[np.float64]:
+def free_amplitude(
+    drive_amplitude: ArrayLike,
+    drive_angular_frequency: ArrayLike,
+    resonance_angular_frequency: float,
+    damping_rate: float,
+) -> NDArray[np.float64]:
     """Free oscillation amplitude [m], Eq. 1.
 
     A_f(ω) = a ω_r² / sqrt((ω_r² − ω²)² + (2βω)²)
@@ -25,8 +29,9 @@ def free_amplitude(drive_amplitude: ArrayLike, drive_angular_frequency: ArrayLik
     return a * wr**2 / np.sqrt((wr**2 - w**2) ** 2 + (2.0 * damping_rate * w) ** 2)
 
 
-def free_phase(drive_angular_frequency: ArrayLike, resonance_angular_frequency: float,
-               damping_rate: float) -> NDArray[np.float64]:
+def free_phase(
+    drive_angular_frequency: ArrayLike, resonance_angular_frequency: float, damping_rate: float
+) -> NDArray[np.float64]:
     """Phase lag of the free oscillation behind the drive [rad], companion of Eq. 1.
 
     φ = atan2(2βω, ω_r² − ω²) ∈ [0, π]; φ = π/2 at resonance.  Convention: the tip moves as

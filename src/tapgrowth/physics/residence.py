@@ -51,8 +51,9 @@ def residence_fraction_scalar(amplitude: float, cutoff: float, offset: float) ->
     return _TWO_OVER_PI * math.asin(math.sqrt(u))
 
 
-def residence_fraction(amplitude: ArrayLike, cutoff_distance: float, offset: ArrayLike = 0.0,
-                       *, clip: bool = False) -> NDArray:
+def residence_fraction(
+    amplitude: ArrayLike, cutoff_distance: float, offset: ArrayLike = 0.0, *, clip: bool = False
+) -> NDArray:
     """τ_res/T (Eqs. 6 and 12): (1/π) arccos(1 − (d_c − s)/A), in [0, 1].
 
     ``amplitude`` A [m] (A_f in Eq. 6, A_f − z_{k−1} in Eq. 12), ``cutoff_distance`` d_c [m],
@@ -77,8 +78,9 @@ def residence_fraction(amplitude: ArrayLike, cutoff_distance: float, offset: Arr
     return np.where(reach <= 0, 0.0, out)
 
 
-def residence_fraction_linear(z: ArrayLike, free_amplitude: float,
-                              cutoff_distance: float) -> NDArray:
+def residence_fraction_linear(
+    z: ArrayLike, free_amplitude: float, cutoff_distance: float
+) -> NDArray:
     """First-order expansion of Eq. 12 in z/A_f, Eq. 15 (and A2):
 
     τ_res/T ≈ (1/π) sqrt(2 d_c/A_f) (1 + z/(2A_f)),
@@ -87,7 +89,9 @@ def residence_fraction_linear(z: ArrayLike, free_amplitude: float,
     arccos(1 − x) = sqrt(2x)(1 + x/12 + ...)) and O(z²/A_f²).  Eq. 15 prints '2d' for 2d_c.
     """
     z = np.asarray(z, dtype=float)
-    return np.sqrt(2.0 * cutoff_distance / free_amplitude) / np.pi * (1.0 + z / (2 * free_amplitude))
+    return (
+        np.sqrt(2.0 * cutoff_distance / free_amplitude) / np.pi * (1.0 + z / (2 * free_amplitude))
+    )
 
 
 def rectangular_pulse(t: ArrayLike, period: float, residence_time: float) -> NDArray:

@@ -56,8 +56,9 @@ def creep_compliance(t: ArrayLike, compliance: float, relaxation_time: float) ->
     return np.where(t >= 0, compliance * -np.expm1(-np.clip(t, 0, None) / relaxation_time), 0.0)
 
 
-def sls_creep_compliance(t: ArrayLike, glassy_compliance: float, equilibrium_compliance: float,
-                         relaxation_time: float) -> NDArray:
+def sls_creep_compliance(
+    t: ArrayLike, glassy_compliance: float, equilibrium_compliance: float, relaxation_time: float
+) -> NDArray:
     """Standard linear solid creep: J(t) = J_g + (J_e − J_g)(1 − exp(−t/τ)) for t ≥ 0 [m/N].
 
     J_g = 0 recovers Eq. 9 with J_0 = J_e.
@@ -65,12 +66,14 @@ def sls_creep_compliance(t: ArrayLike, glassy_compliance: float, equilibrium_com
     t = np.asarray(t, dtype=float)
     tp = np.clip(t, 0, None)
     val = glassy_compliance + (equilibrium_compliance - glassy_compliance) * -np.expm1(
-        -tp / relaxation_time)
+        -tp / relaxation_time
+    )
     return np.where(t >= 0, val, 0.0)
 
 
-def step_response_height(t: ArrayLike, j0_fext: float, residence_fraction: float,
-                         relaxation_time: float) -> NDArray:
+def step_response_height(
+    t: ArrayLike, j0_fext: float, residence_fraction: float, relaxation_time: float
+) -> NDArray:
     """Height under a constant static force F_ext τ_res/T switched on at t = 0 [m], Eq. 11:
 
     h(t) = J_0 F_ext (τ_res/T) [1 − exp(−t/τ_N)].
@@ -78,8 +81,9 @@ def step_response_height(t: ArrayLike, j0_fext: float, residence_fraction: float
     return creep_compliance(t, j0_fext * residence_fraction, relaxation_time)
 
 
-def hereditary_height(t: ArrayLike, force: Callable[[NDArray], NDArray],
-                      creep: Callable[[NDArray], NDArray]) -> NDArray:
+def hereditary_height(
+    t: ArrayLike, force: Callable[[NDArray], NDArray], creep: Callable[[NDArray], NDArray]
+) -> NDArray:
     """Boltzmann superposition, Eq. 10: h(t) = ∫_{-∞}^t J(t − t') dF/dt'(t') dt' [m].
 
     Evaluated on the grid ``t`` (uniform, starting where F is still 0) as a discrete sum over the

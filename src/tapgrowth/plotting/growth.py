@@ -14,8 +14,14 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["plot_growth"]
 
 
-def plot_growth(result: GrowthResult, ax: Axes | None = None, *, x: str = "piezo",
-                label: str | None = None, **kwargs: Any) -> Axes:
+def plot_growth(
+    result: GrowthResult,
+    ax: Axes | None = None,
+    *,
+    x: str = "piezo",
+    label: str | None = None,
+    **kwargs: Any,
+) -> Axes:
     """Amplitude [nm] against piezo displacement [nm] (``x="piezo"``) or time [ms]
     (``x="time"``); marks a collapse with a cross."""
     if ax is None:
