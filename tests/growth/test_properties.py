@@ -51,7 +51,10 @@ def test_bounds_and_signs(p, m, saturate):
         # an attractive force never pushes the surface down
         assert np.all(r.height >= -1e-20)
     assert np.all(np.diff(r.time) > 0)
-    assert np.all(r.amplitude > 0)
+    if opts.get("static_force") == "exact":  # the oscillation is extinguished at A = 0
+        assert np.all(r.amplitude >= 0)
+    else:  # the arccos of Eq. 12 has a value down to A = d_c/2
+        assert np.all(r.amplitude >= p.tip.cutoff_distance / 2 * (1 - 1e-12))
     s = r.summary
     assert (
         s.min_amplitude <= p.experiment.free_amplitude * (1 + 1e-12)

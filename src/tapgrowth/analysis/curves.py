@@ -145,8 +145,10 @@ class Segment:
         """Raise :class:`DataError` for NaN, too few points or a non-monotonic piezo."""
         where = f"{source}: " if source else ""
         if self.n_points < MIN_POINTS:
-            raise DataError(f"{where}{self.kind} segment has {self.n_points} points, "
-                            f"at least {MIN_POINTS} are needed (too few points)")
+            raise DataError(
+                f"{where}{self.kind} segment has {self.n_points} points, "
+                f"at least {MIN_POINTS} are needed (too few points)"
+            )
         for name in ("piezo", "amplitude", "time", "phase", "deflection"):
             v = getattr(self, name)
             if v is not None and not np.all(np.isfinite(v)):
@@ -155,8 +157,10 @@ class Segment:
         d = np.diff(self.piezo)
         if not (np.all(d > 0) or np.all(d < 0)):
             i = int(np.flatnonzero(np.sign(d) != np.sign(d[0]))[0]) if np.any(d) else 0
-            raise DataError(f"{where}{self.kind} segment: piezo displacement is not monotonic "
-                            f"(direction changes at point {i + 1})")
+            raise DataError(
+                f"{where}{self.kind} segment: piezo displacement is not monotonic "
+                f"(direction changes at point {i + 1})"
+            )
 
     def scaled_amplitude(self, factor: float, unit: str) -> Segment:
         """A copy with the amplitude multiplied by ``factor`` and labelled ``unit``."""
@@ -256,8 +260,9 @@ class Curve:
         if kind == "retract" and len(self.segments) == 1 and self.segments[0].kind == "unknown":
             return self.segments[0]
         kinds = ", ".join(s.kind for s in self.segments)
-        raise DataError(f"{self.metadata.source}: curve {self.label} has no {kind} segment "
-                        f"(segments: {kinds})")
+        raise DataError(
+            f"{self.metadata.source}: curve {self.label} has no {kind} segment (segments: {kinds})"
+        )
 
     @property
     def retract(self) -> Segment:
@@ -286,16 +291,26 @@ class Curve:
         md = self.metadata
         a_f = md.free_amplitude * sensitivity if md.free_amplitude is not None else None
         note = f"x {sensitivity * 1e9:.6g} nm/V"
-        return dataclasses.replace(self, segments=segs, metadata=dataclasses.replace(
-            md, free_amplitude=a_f, sensitivity=sensitivity, calibration=(*md.calibration, note)))
+        return dataclasses.replace(
+            self,
+            segments=segs,
+            metadata=dataclasses.replace(
+                md, free_amplitude=a_f, sensitivity=sensitivity, calibration=(*md.calibration, note)
+            ),
+        )
 
     def inverted(self) -> Curve:
         """The amplitude with its sign changed (a channel recorded inverted)."""
         segs = tuple(s.scaled_amplitude(-1.0, s.amplitude_unit) for s in self.segments)
         md = self.metadata
         a_f = -md.free_amplitude if md.free_amplitude is not None else None
-        return dataclasses.replace(self, segments=segs, metadata=dataclasses.replace(
-            md, free_amplitude=a_f, calibration=(*md.calibration, "sign inverted")))
+        return dataclasses.replace(
+            self,
+            segments=segs,
+            metadata=dataclasses.replace(
+                md, free_amplitude=a_f, calibration=(*md.calibration, "sign inverted")
+            ),
+        )
 
 
 @dataclass(frozen=True)

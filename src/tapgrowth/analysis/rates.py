@@ -8,17 +8,20 @@ Procedure (:func:`growth_rate`), on the retract segment in acquisition order, wi
 piezo travel since the start of the retraction and A the amplitude:
 
 1. Noise σ of A: robust, from the median absolute second difference
-   (:func:`~tapgrowth.analysis.curves.estimate_noise`), floored at the quantisation step/√12.
+   (:func:`~tapgrowth.analysis.curves.estimate_noise`), floored at the quantisation step/√12;
+   where 10 points or more precede the onset, the larger of that and the noise found there.
 2. Structure on a running median of 5 points: the global minimum of A (``i_min``) and the
    highest level before it (``A_ref``, at ``i_peak``).  The drop is ``A_ref − A_min``.
 3. **No growth event** when the drop is below ``min_drop_sigma`` σ (8) or below
    ``min_drop_fraction`` (1 %) of ``A_ref``, or when the amplitude before the drop is not above
    the noise (the tip already at zero amplitude).
-4. Onset ``i0``: the last point before the amplitude first falls more than
-   max(3σ, 5 % of the drop) below ``A_ref``.
+4. Rough onset ``i0``: the last point before the amplitude first falls more than
+   max(3σ, min(5 % of the drop, 10σ)) below ``A_ref``.
 5. Window: from ``i0``, the longest stretch (at least ``min_points`` = 4 points, ending before
-   half of the drop) on which a straight line fits within the noise: reduced χ² of the line
-   (with σ) below 1 + 3√(2/ν).
+   half of the drop) with no significant curvature: the quadratic term of a parabola fitted
+   there stays within 3 standard errors (from σ) of zero (the window ends where it has left
+   that band for 3 window lengths in a row).  The onset is then refined to where
+   the fitted line meets the level before the drop, and the window refitted from there.
 6. Slope s = dA/dx of the least-squares line, its standard error from σ (or from the
    residuals, whichever is larger), and the rate −s·v_p [m/s]: positive for a decreasing
    amplitude, the quantity plotted in Fig. 4.  v_p is the argument, else the curve's
@@ -41,8 +44,15 @@ from numpy.typing import NDArray
 from tapgrowth.analysis.curves import Curve, Segment, estimate_noise
 from tapgrowth.errors import DataError
 
-__all__ = ["STATUS_FAILED", "STATUS_NO_EVENT", "STATUS_OK", "GrowthRate", "growth_rate",
-           "rate_row", "segment_growth_rate"]
+__all__ = [
+    "STATUS_FAILED",
+    "STATUS_NO_EVENT",
+    "STATUS_OK",
+    "GrowthRate",
+    "growth_rate",
+    "rate_row",
+    "segment_growth_rate",
+]
 
 STATUS_OK = "ok"
 STATUS_NO_EVENT = "no growth event"
@@ -73,6 +83,12 @@ class GrowthRate:
         Its standard error (from the slope's; v_p taken as exact) [amplitude unit per s].
     height_rate : float
         dh/dt = rate + v_p [m/s] (Eqs. 2, 14); NaN unless calibrated and v_p known.
+    initial_rate : float
+        −dA/dt at the onset from a parabola over the same window [amplitude unit per s]: the
+        straight line averages a curved start (a concave one, as the models give, is
+        underestimated); this removes the first-order curvature bias at the price of noise.
+    initial_rate_stderr : float
+        Its standard error.
     piezo_velocity : float
         v_p used [m/s] (NaN if unknown).
     onset_index : int
@@ -95,6 +111,8 @@ class GrowthRate:
         A_ref − minimum [amplitude unit].
     noise : float
         Estimated noise σ of the amplitude [amplitude unit].
+    note : str
+        A warning on the result (e.g. a decrease resolved by too few points).
     """
 
     status: str
@@ -105,6 +123,8 @@ class GrowthRate:
     rate: float = NAN
     rate_stderr: float = NAN
     height_rate: float = NAN
+    initial_rate: float = NAN
+    initial_rate_stderr: float = NAN
     piezo_velocity: float = NAN
     onset_index: int = -1
     onset_travel: float = NAN
@@ -116,6 +136,7 @@ class GrowthRate:
     min_amplitude: float = NAN
     drop: float = NAN
     noise: float = NAN
+    note: str = ""
 
     @property
     def ok(self) -> bool:
@@ -144,8 +165,9 @@ def _noise(y: NDArray[np.float64]) -> float:
     return max(sigma, floor, 1e-300)
 
 
-def _line(x: NDArray[np.float64], y: NDArray[np.float64],
-          sigma: float) -> tuple[float, float, float, float]:
+def _line(
+    x: NDArray[np.float64], y: NDArray[np.float64], sigma: float
+) -> tuple[float, float, float, float]:
     """(slope, intercept, slope stderr, reduced χ² with σ) of the least-squares line."""
     n = x.size
     xm = x.mean()
@@ -159,9 +181,64 @@ def _line(x: NDArray[np.float64], y: NDArray[np.float64],
     return slope, icpt, stderr, float(np.sum(res**2)) / sigma**2 / dof
 
 
-def segment_growth_rate(segment: Segment, piezo_velocity: float | None = None, *,
-                        min_drop_sigma: float = 8.0, min_drop_fraction: float = 0.01,
-                        min_points: int = 4, max_drop_fraction: float = 0.5) -> GrowthRate:
+def _quadratic_initial_slope(
+    x: NDArray[np.float64], y: NDArray[np.float64], sigma: float
+) -> tuple[float, float]:
+    """dA/dx at the first point of a parabola fitted to (x, y), and its standard error."""
+    if x.size < 5:
+        return NAN, NAN
+    u = x - x[0]
+    scale = float(u[-1])
+    V = np.vander(u / scale, 3)
+    coef, *_ = np.linalg.lstsq(V, y, rcond=None)
+    res = y - V @ coef
+    s = max(sigma, math.sqrt(float(np.sum(res**2)) / max(x.size - 3, 1)))
+    cov = np.linalg.inv(V.T @ V) * s**2
+    return float(coef[1] / scale), float(math.sqrt(cov[1, 1]) / scale)
+
+
+def _window(
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    i0: int,
+    i_stop: int,
+    sigma: float,
+    min_points: int,
+) -> tuple[tuple[float, float, float, float], int]:
+    """Longest window from i0 (≤ i_stop) with no significant curvature; its line fit."""
+    n = y.size
+    i_stop = min(max(i_stop, i0 + min_points - 1), n - 1)
+    e = i0 + min_points - 1
+    best = _line(x[i0 : e + 1], y[i0 : e + 1], sigma)
+    e_best = e
+    strikes = 0
+    for e in range(i0 + min_points, i_stop + 1):
+        u = x[i0 : e + 1] - x[i0]
+        u = u / u[-1]
+        V = np.vander(u, 3)
+        coef, *_ = np.linalg.lstsq(V, y[i0 : e + 1], rcond=None)
+        cov = np.linalg.inv(V.T @ V) * sigma**2
+        if abs(coef[0]) > 3.0 * math.sqrt(cov[0, 0]):
+            # curvature: stop once it persists (3 windows in a row), so that one noisy
+            # point does not end the window (many windows are tested)
+            strikes += 1
+            if strikes >= 3:
+                break
+            continue
+        strikes = 0
+        best, e_best = _line(x[i0 : e + 1], y[i0 : e + 1], sigma), e
+    return best, e_best
+
+
+def segment_growth_rate(
+    segment: Segment,
+    piezo_velocity: float | None = None,
+    *,
+    min_drop_sigma: float = 8.0,
+    min_drop_fraction: float = 0.01,
+    min_points: int = 4,
+    max_drop_fraction: float = 0.5,
+) -> GrowthRate:
     """Fig. 4 growth rate of one retract segment (procedure in the module docstring)."""
     unit = segment.amplitude_unit
     x = segment.travel()
@@ -177,47 +254,96 @@ def segment_growth_rate(segment: Segment, piezo_velocity: float | None = None, *
     a_ref = float(ys[i_peak])
     a_min = float(ys[i_min])
     drop = a_ref - a_min
-    common = dict(amplitude_unit=unit, piezo_velocity=v, amplitude_before=a_ref,
-                  min_amplitude=a_min, drop=drop, noise=sigma)
+    common: dict[str, Any] = dict(
+        amplitude_unit=unit,
+        piezo_velocity=v,
+        amplitude_before=a_ref,
+        min_amplitude=a_min,
+        drop=drop,
+        noise=sigma,
+    )
     scale = float(np.max(np.abs(ys)))
     if a_ref <= max(3.0 * sigma, 0.05 * scale):
-        return GrowthRate(STATUS_NO_EVENT, (
-            f"the amplitude does not decrease after the retraction starts: it starts at its "
-            f"lowest level ({a_ref:.3g} {unit}, {100 * a_ref / scale:.2g} % of its maximum "
-            f"{scale:.3g} {unit}) and only rises"), **common)  # type: ignore[arg-type]
+        return GrowthRate(
+            STATUS_NO_EVENT,
+            (
+                f"the amplitude does not decrease after the retraction starts: it starts at its "
+                f"lowest level ({a_ref:.3g} {unit}, {100 * a_ref / scale:.2g} % of its maximum "
+                f"{scale:.3g} {unit}) and only rises"
+            ),
+            **common,
+        )
     if drop < min_drop_sigma * sigma or drop < min_drop_fraction * abs(a_ref):
-        return GrowthRate(STATUS_NO_EVENT, (
-            f"largest decrease {drop:.3g} {unit} is below {min_drop_sigma:g} x noise "
-            f"({sigma:.2g} {unit}) or {100 * min_drop_fraction:g} % of the amplitude"),
-            **common)  # type: ignore[arg-type]
-    thresh = a_ref - max(3.0 * sigma, 0.05 * drop)
-    below = np.flatnonzero(ys[i_peak: i_min + 1] < thresh)
+        return GrowthRate(
+            STATUS_NO_EVENT,
+            (
+                f"largest decrease {drop:.3g} {unit} is below {min_drop_sigma:g} x noise "
+                f"({sigma:.2g} {unit}) or {100 * min_drop_fraction:g} % of the amplitude"
+            ),
+            **common,
+        )
+    thresh = a_ref - max(3.0 * sigma, min(0.05 * drop, 10.0 * sigma))
+    below = np.flatnonzero(ys[i_peak : i_min + 1] < thresh)
     i1 = i_peak + int(below[0]) if below.size else i_min
     i0 = max(i1 - 1, i_peak)
+    if i0 >= 10:  # the noise where the line is fitted: the level before the drop, if long
+        sigma = max(sigma, _noise(y[: i0 + 1]))
+        common["noise"] = sigma
     # window end: at most until half the drop
-    half = np.flatnonzero(ys[i0: i_min + 1] <= a_ref - max_drop_fraction * drop)
+    half = np.flatnonzero(ys[i0 : i_min + 1] <= a_ref - max_drop_fraction * drop)
     i_stop = i0 + int(half[0]) if half.size else i_min
-    i_stop = min(max(i_stop, i0 + min_points - 1), y.size - 1)
-    best: tuple[float, float, float, float] | None = None
-    e_best = i0 + min_points - 1
-    for e in range(i0 + min_points - 1, i_stop + 1):
-        fit = _line(x[i0: e + 1], y[i0: e + 1], sigma)
-        nu = e + 1 - i0 - 2
-        if best is not None and fit[3] > 1.0 + 3.0 * math.sqrt(2.0 / max(nu, 1)):
-            break
-        best, e_best = fit, e
+    best, e_best = _window(x, y, i0, i_stop, sigma, min_points)
+    onset_x = float(x[i0])
+    if i0 > 0:
+        # refine the onset: where the line meets the level before the drop
+        j = np.arange(max(0, i0 - 30), i0)
+        j = j[ys[j] >= thresh]
+        if j.size:
+            level = float(np.mean(y[j]))
+            x0 = (level - best[1]) / best[0] if best[0] != 0 else onset_x
+            if x[j[0]] <= x0 <= x[i0]:
+                onset_x = float(x0)
+                k = int(np.searchsorted(x, x0, side="left"))
+                if k < i0:
+                    i0 = k
+                    half = np.flatnonzero(ys[i0 : i_min + 1] <= a_ref - max_drop_fraction * drop)
+                    i_stop = i0 + int(half[0]) if half.size else i_min
+                    best, e_best = _window(x, y, i0, i_stop, sigma, min_points)
     assert best is not None
     slope, _icpt, stderr, _chi = best
+    n_win = e_best - i0 + 1
+    q_slope, q_se = _quadratic_initial_slope(x[i0 : e_best + 1], y[i0 : e_best + 1], sigma)
+    note = (
+        ""
+        if n_win > min_points
+        else (
+            f"the decrease is resolved by only {n_win} points: the slope is an average over "
+            f"{(x[e_best] - x[i0]) * 1e9:.3g} nm of travel, not the initial slope"
+        )
+    )
     rate = -slope * v
     rate_se = stderr * v
     t = segment.elapsed(v if math.isfinite(v) else None)
     height_rate = rate + v if unit == "m" else NAN
     return GrowthRate(
-        STATUS_OK, "", slope=slope, slope_stderr=stderr, rate=rate, rate_stderr=rate_se,
-        height_rate=height_rate, onset_index=i0, onset_travel=float(x[i0]),
-        onset_time=float(t[i0]) if t is not None else NAN, window_start=float(x[i0]),
-        window_end=float(x[e_best]), n_window=e_best - i0 + 1,
-        **common)  # type: ignore[arg-type]
+        STATUS_OK,
+        "",
+        slope=slope,
+        slope_stderr=stderr,
+        rate=rate,
+        rate_stderr=rate_se,
+        height_rate=height_rate,
+        initial_rate=-q_slope * v,
+        initial_rate_stderr=q_se * v,
+        onset_index=i0,
+        onset_travel=onset_x,
+        note=note,
+        onset_time=float(t[i0]) if t is not None else NAN,
+        window_start=float(x[i0]),
+        window_end=float(x[e_best]),
+        n_window=n_win,
+        **common,
+    )
 
 
 def growth_rate(curve: Curve, piezo_velocity: float | None = None, **options: Any) -> GrowthRate:
@@ -229,8 +355,7 @@ def growth_rate(curve: Curve, piezo_velocity: float | None = None, **options: An
     return segment_growth_rate(curve.retract, v, **options)
 
 
-def rate_row(curve: Curve, piezo_velocity: float | None = None,
-             **options: Any) -> dict[str, Any]:
+def rate_row(curve: Curve, piezo_velocity: float | None = None, **options: Any) -> dict[str, Any]:
     """One result row for a batch: file, curve, and the rate or the recorded failure.
 
     Never raises for bad data: a :class:`DataError` or ``ValueError`` becomes

@@ -49,8 +49,13 @@ def _read_upto(p: Path, n: int) -> bytes:
         return fh.read(n)
 
 
-def load(path: str | Path, *, sensitivity: float | None = None, invert: bool | None = None,
-         format: str | None = None) -> CurveSet:
+def load(
+    path: str | Path,
+    *,
+    sensitivity: float | None = None,
+    invert: bool | None = None,
+    format: str | None = None,
+) -> CurveSet:
     """Read any supported file into a :class:`~tapgrowth.analysis.curves.CurveSet`.
 
     Parameters

@@ -42,15 +42,43 @@ __all__ = ["ColumnSpec", "parse_column_header", "read_tabular"]
 
 # role -> aliases (normalised: lower case, separators collapsed to one space)
 _ALIASES: dict[str, tuple[str, ...]] = {
-    "piezo": ("z", "piezo", "zpiezo", "z piezo", "piezo z", "piezo displacement", "displacement",
-              "distance", "zsensor", "z sensor", "z position", "piezo position", "zp",
-              "sample displacement", "z displacement"),
+    "piezo": (
+        "z",
+        "piezo",
+        "zpiezo",
+        "z piezo",
+        "piezo z",
+        "piezo displacement",
+        "displacement",
+        "distance",
+        "zsensor",
+        "z sensor",
+        "z position",
+        "piezo position",
+        "zp",
+        "sample displacement",
+        "z displacement",
+    ),
     "time": ("t", "time", "elapsed time"),
-    "amplitude": ("amplitude", "amp", "ampl", "a", "magnitude", "oscillation amplitude",
-                  "amplitude signal", "r"),
+    "amplitude": (
+        "amplitude",
+        "amp",
+        "ampl",
+        "a",
+        "magnitude",
+        "oscillation amplitude",
+        "amplitude signal",
+        "r",
+    ),
     "phase": ("phase", "phi", "phase shift"),
-    "deflection": ("deflection", "defl", "normal force", "normalforce", "force",
-                   "vertical deflection"),
+    "deflection": (
+        "deflection",
+        "defl",
+        "normal force",
+        "normalforce",
+        "force",
+        "vertical deflection",
+    ),
     "segment": ("segment", "direction", "seg", "branch"),
     "curve": ("curve", "curve index", "curve number", "index of curve"),
 }
@@ -64,8 +92,31 @@ _DEFLECTION_UNITS = ("m", "N", "V")
 _BRACKET = re.compile(r"^(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
 _SLASH = re.compile(r"^(?P<name>[^/]+?)\s*/\s*(?P<unit>[A-Za-zµμ°%][\w/µμ°.*^-]*)\s*$")
 _IN = re.compile(r"^(?P<name>.+?)\s+in\s+(?P<unit>\S+)\s*$", re.IGNORECASE)
-_UNIT_SUFFIXES = ("nm", "um", "µm", "pm", "mm", "m", "v", "mv", "uv", "s", "ms", "us", "µs",
-                  "ns", "deg", "degree", "degrees", "rad", "hz", "khz", "n", "nn", "pn")
+_UNIT_SUFFIXES = (
+    "nm",
+    "um",
+    "µm",
+    "pm",
+    "mm",
+    "m",
+    "v",
+    "mv",
+    "uv",
+    "s",
+    "ms",
+    "us",
+    "µs",
+    "ns",
+    "deg",
+    "degree",
+    "degrees",
+    "rad",
+    "hz",
+    "khz",
+    "n",
+    "nn",
+    "pn",
+)
 
 
 @dataclass(frozen=True)
@@ -100,8 +151,15 @@ def _normalise(name: str) -> str:
 
 def _clean_unit(unit: str) -> str:
     u = unit.strip().replace("µ", "u").replace("μ", "u")
-    return {"deg": "degree", "degrees": "degree", "°": "degree", "a.u.": "", "au": "",
-            "arb": "", "1": ""}.get(u.lower(), u)
+    return {
+        "deg": "degree",
+        "degrees": "degree",
+        "°": "degree",
+        "a.u.": "",
+        "au": "",
+        "arb": "",
+        "1": "",
+    }.get(u.lower(), u)
 
 
 def _split_name_unit(text: str) -> tuple[str, str]:
@@ -112,8 +170,11 @@ def _split_name_unit(text: str) -> tuple[str, str]:
             return m.group("name").strip(), m.group("unit").strip()
     # name_unit suffix: "amplitude_nm", "z_m"
     m2 = re.match(r"^(?P<name>.+?)[_ ](?P<unit>[A-Za-zµμ]+)$", t)
-    if m2 and m2.group("unit").lower() in _UNIT_SUFFIXES and _normalise(m2.group("name")) in \
-            _ROLE_OF:
+    if (
+        m2
+        and m2.group("unit").lower() in _UNIT_SUFFIXES
+        and _normalise(m2.group("name")) in _ROLE_OF
+    ):
         return m2.group("name"), m2.group("unit")
     return t, ""
 
@@ -144,8 +205,10 @@ def parse_column_header(text: str, source: str = "") -> ColumnSpec:
             return ColumnSpec(text, role, unit, scale_to_si(unit, si), si)
         except UnitError:
             continue
-    raise DataError(f"{where}column {text!r}: unknown unit {unit!r} for {role} "
-                    f"(expected a unit of {' or '.join(candidates)})")
+    raise DataError(
+        f"{where}column {text!r}: unknown unit {unit!r} for {role} "
+        f"(expected a unit of {' or '.join(candidates)})"
+    )
 
 
 def _sniff_delimiter(line: str) -> str | None:
@@ -156,14 +219,18 @@ def _sniff_delimiter(line: str) -> str | None:
 
 
 _META_KEYS = {
-    "free_amplitude": ("m", "free_amplitude"), "free amplitude": ("m", "free_amplitude"),
+    "free_amplitude": ("m", "free_amplitude"),
+    "free amplitude": ("m", "free_amplitude"),
     "a_f": ("m", "free_amplitude"),
-    "piezo_velocity": ("m/s", "piezo_velocity"), "piezo velocity": ("m/s", "piezo_velocity"),
+    "piezo_velocity": ("m/s", "piezo_velocity"),
+    "piezo velocity": ("m/s", "piezo_velocity"),
     "v_p": ("m/s", "piezo_velocity"),
-    "spring_constant": ("N/m", "spring_constant"), "spring constant": ("N/m", "spring_constant"),
+    "spring_constant": ("N/m", "spring_constant"),
+    "spring constant": ("N/m", "spring_constant"),
     "resonance_frequency": ("Hz", "resonance_frequency"),
     "resonance frequency": ("Hz", "resonance_frequency"),
-    "quality_factor": ("", "quality_factor"), "quality factor": ("", "quality_factor"),
+    "quality_factor": ("", "quality_factor"),
+    "quality factor": ("", "quality_factor"),
     "sensitivity": ("m/V", "sensitivity"),
 }
 
@@ -234,12 +301,17 @@ def read_tabular(path: str | Path, *, segment: str | None = None) -> CurveSet:
     if delim is None:
         rows = [ln.split() for ln in lines[i:] if ln.strip() and not ln.lstrip().startswith("#")]
     else:
-        rows = [r for r in csv.reader(io.StringIO(body_text), delimiter=delim)
-                if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+        rows = [
+            r
+            for r in csv.reader(io.StringIO(body_text), delimiter=delim)
+            if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")
+        ]
     headers = [h.strip() for h in rows[0]]
     if all(_is_number(h) for h in headers if h):
-        raise DataError(f"{src}: the first line is numbers, expected a header naming each "
-                        "column and its unit (e.g. 'z [nm], amplitude [nm]')")
+        raise DataError(
+            f"{src}: the first line is numbers, expected a header naming each "
+            "column and its unit (e.g. 'z [nm], amplitude [nm]')"
+        )
     specs = [parse_column_header(h, src) for h in headers]
     data_rows = rows[1:]
     if not data_rows:
@@ -253,15 +325,16 @@ def read_tabular(path: str | Path, *, segment: str | None = None) -> CurveSet:
     if "amplitude" not in roles:
         raise DataError(f"{src}: no amplitude channel; channels found: {found}")
     if "piezo" not in roles:
-        raise DataError(f"{src}: no piezo displacement column (z, piezo, distance...); "
-                        f"channels found: {found}")
+        raise DataError(
+            f"{src}: no piezo displacement column (z, piezo, distance...); channels found: {found}"
+        )
 
     ncol = len(headers)
     numeric_roles = [r for r in roles if r not in ("segment",)]
     cols: dict[str, list[float]] = {r: [] for r in numeric_roles}
     seg_col: list[str] = []
-    for k, row in enumerate(data_rows):
-        line_no = i + 2 + k
+    for irow, row in enumerate(data_rows):
+        line_no = i + 2 + irow
         if len(row) < ncol:
             raise DataError(f"{src}: line {line_no} has {len(row)} fields, the header has {ncol}")
         for r in numeric_roles:
@@ -269,30 +342,45 @@ def read_tabular(path: str | Path, *, segment: str | None = None) -> CurveSet:
             try:
                 val = float(cell)
             except ValueError:
-                raise DataError(f"{src}: line {line_no}, column {headers[roles[r]]!r}: "
-                                f"{cell!r} is not a number") from None
+                raise DataError(
+                    f"{src}: line {line_no}, column {headers[roles[r]]!r}: {cell!r} is not a number"
+                ) from None
             if not math.isfinite(val):
-                raise DataError(f"{src}: line {line_no}, column {headers[roles[r]]!r}: "
-                                f"NaN/inf value")
+                raise DataError(
+                    f"{src}: line {line_no}, column {headers[roles[r]]!r}: NaN/inf value"
+                )
             cols[r].append(val)
         if "segment" in roles:
             seg_col.append(row[roles["segment"]].strip().lower())
 
-    arrays = {r: np.asarray(v, dtype=np.float64) * specs[roles[r]].scale
-              for r, v in cols.items() if r != "curve"}
+    arrays = {
+        r: np.asarray(v, dtype=np.float64) * specs[roles[r]].scale
+        for r, v in cols.items()
+        if r != "curve"
+    }
     amp_unit = specs[roles["amplitude"]].si_unit
     defl_unit = specs[roles["deflection"]].si_unit if "deflection" in roles else ""
-    md = CurveMetadata(source=src, format="tabular", header=header_kv,
-                       calibration=() if amp_unit == "m" else (), **meta)
+    md = CurveMetadata(
+        source=src,
+        format="tabular",
+        header=header_kv,
+        **meta,
+    )
 
-    curve_ids = (np.asarray(cols["curve"]) if "curve" in cols
-                 else np.zeros(len(data_rows)))
+    curve_ids = np.asarray(cols["curve"]) if "curve" in cols else np.zeros(len(data_rows))
     curves: list[Curve] = []
     for n, cid in enumerate(dict.fromkeys(curve_ids.tolist())):
         sel = np.flatnonzero(curve_ids == cid)
         label = f"{cid:g}" if "curve" in cols else "0"
-        segs = _segments(arrays, sel, [seg_col[j] for j in sel] if seg_col else None,
-                         amp_unit, defl_unit, segment, f"{src} curve {label}")
+        segs = _segments(
+            arrays,
+            sel,
+            [seg_col[j] for j in sel] if seg_col else None,
+            amp_unit,
+            defl_unit,
+            segment,
+            f"{src} curve {label}",
+        )
         curve = Curve(index=n, segments=tuple(segs), metadata=md, label=label)
         curve.validate()
         if "sensitivity" in meta and amp_unit == "V":
@@ -318,29 +406,41 @@ def _kind_of(word: str, where: str) -> str:
     raise DataError(f"{where}: segment value {word!r} is neither approach nor retract")
 
 
-def _make_segment(kind: str, arrays: dict[str, np.ndarray], idx: np.ndarray, amp_unit: str,
-                  defl_unit: str) -> Segment:
+def _make_segment(
+    kind: str, arrays: dict[str, np.ndarray], idx: np.ndarray, amp_unit: str, defl_unit: str
+) -> Segment:
     def pick(r: str) -> np.ndarray | None:
         return arrays[r][idx] if r in arrays else None
 
     t = pick("time")
-    return Segment(kind=kind, piezo=arrays["piezo"][idx], amplitude=arrays["amplitude"][idx],
-                   amplitude_unit=amp_unit, time=None if t is None else t - t[0],
-                   phase=pick("phase"), deflection=pick("deflection"),
-                   deflection_unit=defl_unit if "deflection" in arrays else "")
+    return Segment(
+        kind=kind,
+        piezo=arrays["piezo"][idx],
+        amplitude=arrays["amplitude"][idx],
+        amplitude_unit=amp_unit,
+        time=None if t is None else t - t[0],
+        phase=pick("phase"),
+        deflection=pick("deflection"),
+        deflection_unit=defl_unit if "deflection" in arrays else "",
+    )
 
 
-def _segments(arrays: dict[str, np.ndarray], sel: np.ndarray, seg_words: list[str] | None,
-              amp_unit: str, defl_unit: str, single_kind: str | None,
-              where: str) -> list[Segment]:
+def _segments(
+    arrays: dict[str, np.ndarray],
+    sel: np.ndarray,
+    seg_words: list[str] | None,
+    amp_unit: str,
+    defl_unit: str,
+    single_kind: str | None,
+    where: str,
+) -> list[Segment]:
     if seg_words is not None:
         kinds = [_kind_of(w, where) for w in seg_words]
         out: list[Segment] = []
         start = 0
         for j in range(1, len(kinds) + 1):
             if j == len(kinds) or kinds[j] != kinds[start]:
-                out.append(_make_segment(kinds[start], arrays, sel[start:j], amp_unit,
-                                         defl_unit))
+                out.append(_make_segment(kinds[start], arrays, sel[start:j], amp_unit, defl_unit))
                 start = j
         return out
     z = arrays["piezo"][sel]
@@ -353,7 +453,11 @@ def _segments(arrays: dict[str, np.ndarray], sel: np.ndarray, seg_words: list[st
         return [_make_segment(kind, arrays, sel, amp_unit, defl_unit)]
     if changes.size == 1 and np.all(d != 0):
         k = int(changes[0]) + 1  # index of the turning point
-        return [_make_segment("approach", arrays, sel[: k + 1], amp_unit, defl_unit),
-                _make_segment("retract", arrays, sel[k:], amp_unit, defl_unit)]
-    raise DataError(f"{where}: piezo displacement is not monotonic (it changes direction "
-                    f"{changes.size} times; give a 'segment' column to mark approach/retract)")
+        return [
+            _make_segment("approach", arrays, sel[: k + 1], amp_unit, defl_unit),
+            _make_segment("retract", arrays, sel[k:], amp_unit, defl_unit),
+        ]
+    raise DataError(
+        f"{where}: piezo displacement is not monotonic (it changes direction "
+        f"{changes.size} times; give a 'segment' column to mark approach/retract)"
+    )

@@ -17,9 +17,10 @@ the same layout and a test compares the two when it is installed):
 
 Values: y = offset + factor × raw, factor negated when the curve header says the channel is
 inverted.  The amplitude is a magnitude: an amplitude channel stored negative (its largest
-excursion is below zero, as in the dynamic-mode files of a Dulcinea controller: −3.5 V far
-from the surface, although the curve headers say ``Channel is inverted: No``; the
-``Yes`` of the top header belongs to the embedded image's channel) has its sign inverted, recorded in the curve's ``metadata.calibration``; ``invert=True/False`` forces it.
+excursion is below zero, as in the dynamic-mode files of a Dulcinea controller: -3.5 V far
+from the surface, although the curve headers say ``Channel is inverted: No``; the ``Yes``
+of the top header belongs to the embedded image's channel) has its sign inverted, recorded
+in the curve's ``metadata.calibration``; ``invert=True/False`` forces it.
 The amplitude stays in volts (``amplitude_unit == "V"``) unless a ``sensitivity`` [m/V] is
 given.  Time: the total plot time of each sweep spread over its points (Samples/point at the
 sampling frequency); the piezo velocity is |ΔZ| / time.
@@ -41,12 +42,20 @@ from tapgrowth.analysis.curves import Curve, CurveMetadata, CurveSet, Segment
 from tapgrowth.errors import DataError
 from tapgrowth.units import UnitError, scale_to_si
 
-__all__ = ["is_wsxm", "read_wsxm_curves", "read_wsxm_channel"]
+__all__ = ["is_wsxm", "read_wsxm_channel", "read_wsxm_curves"]
 
 _MAGIC = b"WSxM file copyright UAM"
-_DTYPES = {"double": "<f8", "float": "<f4", "float-data": "<f4", "short": "<i2",
-           "short-data": "<i2", "integer": "<i4", "integer-data": "<i4",
-           "signedinteger": "<i4", "unsignedshort": "<u2"}
+_DTYPES = {
+    "double": "<f8",
+    "float": "<f4",
+    "float-data": "<f4",
+    "short": "<i2",
+    "short-data": "<i2",
+    "integer": "<i4",
+    "integer-data": "<i4",
+    "signedinteger": "<i4",
+    "unsignedshort": "<u2",
+}
 
 
 def is_wsxm(path: Path) -> bool:
@@ -60,14 +69,14 @@ def is_wsxm(path: Path) -> bool:
 
 def _header(buf: bytes, pos: int, src: str) -> tuple[dict[str, str], int]:
     """Parse the header at ``pos``; return ``({'key [Section]': value}, end position)``."""
-    head = buf[pos: pos + 200].decode("latin-1")
+    head = buf[pos : pos + 200].decode("latin-1")
     m = re.search(r"Image header size:\s*(\d+)", head)
     if not m:
         raise DataError(f"{src}: WSxM header at byte {pos} has no 'Image header size'")
     size = int(m.group(1))
     if pos + size > len(buf):
         raise DataError(f"{src}: truncated WSxM file (header at byte {pos} runs past the end)")
-    text = buf[pos: pos + size].decode("latin-1")
+    text = buf[pos : pos + size].decode("latin-1")
     out: dict[str, str] = {}
     section = ""
     for line in text.splitlines():
@@ -143,8 +152,14 @@ def read_wsxm_channel(path: str | Path) -> dict[str, Any]:
         raw = np.frombuffer(buf, dtype=dtype, count=npts * nlines * 2, offset=pos)
         raw = raw.astype(np.float64).reshape(nlines, npts, 2)
         lines = [(raw[k, :, 0].copy(), offset + factor * raw[k, :, 1]) for k in range(nlines)]
-        curves.append({"header": h, "lines": lines, "index": index,
-                       "forward_first": _get(h, "First Forward", "Yes").lower().startswith("y")})
+        curves.append(
+            {
+                "header": h,
+                "lines": lines,
+                "index": index,
+                "forward_first": _get(h, "First Forward", "Yes").lower().startswith("y"),
+            }
+        )
         pos += nbytes
         if n_series and len(curves) >= n_series:
             break
@@ -158,9 +173,11 @@ def _siblings(p: Path) -> list[Path]:
     if not m:
         return [p]
     stem = p.name[: m.end()]
-    others = sorted(q for q in p.parent.iterdir()
-                    if q.is_file() and q != p and q.name.startswith(stem)
-                    and q.name.endswith(".curves"))
+    others = sorted(
+        q
+        for q in p.parent.iterdir()
+        if q.is_file() and q != p and q.name.startswith(stem) and q.name.endswith(".curves")
+    )
     return [p, *others]
 
 
@@ -183,8 +200,13 @@ def _plot_time(h: dict[str, str], key: str) -> float | None:
         return None
 
 
-def read_wsxm_curves(path: str | Path, *, invert: bool | None = None,
-                     sensitivity: float | None = None, merge_siblings: bool = True) -> CurveSet:
+def read_wsxm_curves(
+    path: str | Path,
+    *,
+    invert: bool | None = None,
+    sensitivity: float | None = None,
+    merge_siblings: bool = True,
+) -> CurveSet:
     """Read a WSxM ``.curves`` file (and its sibling channels) into a :class:`CurveSet`.
 
     Parameters
@@ -232,8 +254,10 @@ def read_wsxm_curves(path: str | Path, *, invert: bool | None = None,
         except UnitError:
             raise DataError(f"{src}: curve {c['index']}: unknown Z unit {x_unit!r}") from None
         kinds = ["approach", "retract"] if c["forward_first"] else ["retract", "approach"]
-        times = {"approach": _plot_time(h, "Forward plot total time"),
-                 "retract": _plot_time(h, "Backward plot total time")}
+        times = {
+            "approach": _plot_time(h, "Forward plot total time"),
+            "retract": _plot_time(h, "Backward plot total time"),
+        }
         segs: list[Segment] = []
         for k, (x, y) in enumerate(c["lines"]):
             kind = kinds[k % 2]
@@ -255,9 +279,16 @@ def read_wsxm_curves(path: str | Path, *, invert: bool | None = None,
                         else:
                             extra["deflection"] = oy[order]
                             extra["deflection_unit"] = channels[role]["unit"] or "V"
-            segs.append(Segment(kind=kind, piezo=x[order] * x_scale,
-                                amplitude=y[order] * amp_scale, amplitude_unit=amp_si,
-                                time=t, **extra))
+            segs.append(
+                Segment(
+                    kind=kind,
+                    piezo=x[order] * x_scale,
+                    amplitude=y[order] * amp_scale,
+                    amplitude_unit=amp_si,
+                    time=t,
+                    **extra,
+                )
+            )
         velocity = segs[0].velocity()
         set_point = None
         sp_unit = ""
@@ -266,10 +297,16 @@ def read_wsxm_curves(path: str | Path, *, invert: bool | None = None,
         except (KeyError, ValueError):
             pass
         md = CurveMetadata(
-            source=src, format="wsxm", piezo_velocity=velocity,
-            spring_constant=num("Force constant"), resonance_frequency=num("Resonance frequency"),
-            quality_factor=num("Quality factor (Q)"), set_point=set_point, set_point_unit=sp_unit,
-            header={**top, **h})
+            source=src,
+            format="wsxm",
+            piezo_velocity=velocity,
+            spring_constant=num("Force constant"),
+            resonance_frequency=num("Resonance frequency"),
+            quality_factor=num("Quality factor (Q)"),
+            set_point=set_point,
+            set_point_unit=sp_unit,
+            header={**top, **h},
+        )
         curve = Curve(index=n, segments=tuple(segs), metadata=md, label=str(c["index"]))
         curve.validate()
         all_amp = np.concatenate([s.amplitude for s in segs])
@@ -277,9 +314,12 @@ def read_wsxm_curves(path: str | Path, *, invert: bool | None = None,
         if flip:
             curve = curve.inverted()
             if invert is None:
-                curve = curve.with_metadata(calibration=(
-                    *curve.metadata.calibration[:-1],
-                    "sign inverted (amplitude stored negative)"))
+                curve = curve.with_metadata(
+                    calibration=(
+                        *curve.metadata.calibration[:-1],
+                        "sign inverted (amplitude stored negative)",
+                    )
+                )
         if sensitivity is not None:
             curve = curve.calibrated(sensitivity)
         curves.append(curve)

@@ -1,0 +1,579 @@
+"""Fits of retract curves to the analytical (Eqs. A11, A9) and nonlinear (kv, map) models.
+
+The recorded amplitude is A = A_f − z (Eq. 2); the fit is to z(t) = A_f − A(t) on the retract
+segment from the start t0 of the growth (t = travel / v_p without a time channel) until the
+amplitude is back at its level at t0 (z ≤ 0 after the minimum), where the linear models stop
+describing the data (they go on below z = 0, the amplitude cannot exceed A_f).
+
+Models (``MODELS``), notation of :mod:`tapgrowth.growth.linear`:
+
+* ``a11``: Eq. A11 as printed, z = S_e[1 − e^{−β_e t}] − α(1 + cβ/β_e) v_p t;
+  parameters ``p`` = (J0 F_ext/π)√(2d_c) [m^1.5], ``beta`` = 1/τN [1/s], ``alpha`` [1].
+* ``a9``: Eq. A9 with z = h − α v_p t, z = S_e[1 − e^{−β_e t}] − (cβ/β_e + α) v_p t; same
+  parameters.
+* ``kv``, ``map``: the core's nonlinear models (:func:`tapgrowth.growth.simulate`), observed
+  as z = h − α v_p t; parameters ``j0_fext`` [m], ``relaxation_time`` [s],
+  ``cutoff_distance`` [m], ``alpha`` [1].
+
+Starting values for a11/a9 are exact, not guessed: for each β_e on a log grid the model is
+linear in S_e and the slope m, so a least-squares solve gives (S_e, β_e, m) and these invert in
+closed form to (p, β, α).  The nonlinear models start from the a9 fit.
+
+lmfit does the minimisation (bounds, standard errors from the covariance scaled by the reduced
+χ², correlations).  The residuals are weighted by 1/σ with σ the noise estimated from the data
+(:func:`~tapgrowth.analysis.curves.estimate_noise`), so a reduced χ² near 1 means a fit within
+the noise.  Internally the parameters are scaled to order 1; everything reported is SI.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tapgrowth.analysis.curves import Curve, estimate_noise
+from tapgrowth.errors import DataError
+
+__all__ = [
+    "MODELS",
+    "PARAMETERS",
+    "FitResult",
+    "fit_batch",
+    "fit_curve",
+    "fit_row",
+    "invert_linear_observables",
+    "model_z",
+]
+
+MODELS = ("a11", "a9", "kv", "map")
+
+#: parameters of each model: name -> SI unit
+PARAMETERS: dict[str, dict[str, str]] = {
+    "a11": {"p": "m^1.5", "beta": "1/s", "alpha": ""},
+    "a9": {"p": "m^1.5", "beta": "1/s", "alpha": ""},
+    "kv": {"j0_fext": "m", "relaxation_time": "s", "cutoff_distance": "m", "alpha": ""},
+    "map": {"j0_fext": "m", "relaxation_time": "s", "cutoff_distance": "m", "alpha": ""},
+}
+
+FloatArray = NDArray[np.float64]
+MIN_FIT_POINTS = 8
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """One fitted curve (SI units).
+
+    Attributes
+    ----------
+    model : str
+        ``a11``, ``a9``, ``kv`` or ``map``.
+    parameters : dict
+        ``{name: {"value": v, "stderr": s, "vary": bool}}`` [SI, see :data:`PARAMETERS`];
+        stderr None when fixed or not estimable.
+    reduced_chi2 : float
+        χ²/ν with residuals weighted by 1/σ (≈ 1 for a fit within the noise).
+    n_points : int
+        Points fitted.
+    free_amplitude : float
+        A_f used [m].
+    piezo_velocity : float
+        v_p used [m/s].
+    t0 : float
+        Start of the growth on the retract segment [s]; with ``t0="auto"`` it is fitted
+        (within ± ONSET_SLACK samples of the onset found by the rate finder).
+    t0_stderr : float or None
+        Its standard error [s] when fitted.
+    noise : float
+        σ of the amplitude used as weight [m].
+    correlations : dict
+        ``{"a,b": correlation}`` between varied parameters.
+    time : ndarray
+        t − t0 of the fitted points [s] (negative before the onset).
+    z : ndarray
+        z = A_f − A of the fitted points [m].
+    z_fit : ndarray
+        The model at the best parameters [m].
+    success : bool
+        Whether the minimiser converged.
+    message : str
+        The minimiser's message.
+    report : str
+        lmfit's fit report (scaled parameters).
+    curve : str
+        ``file#curve`` of the data.
+    """
+
+    model: str
+    parameters: dict[str, dict[str, Any]]
+    reduced_chi2: float
+    n_points: int
+    free_amplitude: float
+    piezo_velocity: float
+    t0: float
+    noise: float
+    t0_stderr: float | None = None
+    correlations: dict[str, float] = field(default_factory=dict)
+    time: FloatArray = field(default_factory=lambda: np.zeros(0))
+    z: FloatArray = field(default_factory=lambda: np.zeros(0))
+    z_fit: FloatArray = field(default_factory=lambda: np.zeros(0))
+    success: bool = True
+    message: str = ""
+    report: str = ""
+    curve: str = ""
+
+    @property
+    def residuals(self) -> FloatArray:
+        """z − z_fit [m]."""
+        return self.z - self.z_fit
+
+    @property
+    def amplitude(self) -> FloatArray:
+        """The fitted data as amplitudes A = A_f − z [m]."""
+        return self.free_amplitude - self.z
+
+    @property
+    def amplitude_fit(self) -> FloatArray:
+        """The model as amplitudes [m]."""
+        return self.free_amplitude - self.z_fit
+
+    def value(self, name: str) -> float:
+        """Best value of parameter ``name`` [SI]."""
+        return float(self.parameters[name]["value"])
+
+    def stderr(self, name: str) -> float:
+        """Standard error of ``name`` [SI] (NaN when fixed or not estimable)."""
+        s = self.parameters[name]["stderr"]
+        return float("nan") if s is None else float(s)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The ``tapgrowth fit --json`` object (SI; extra keys after the contract's)."""
+        return {
+            "model": self.model,
+            "parameters": {
+                k: {"value": v["value"], "stderr": v["stderr"]} for k, v in self.parameters.items()
+            },
+            "reduced_chi2": self.reduced_chi2,
+            "n_points": self.n_points,
+            "free_amplitude_m": self.free_amplitude,
+            "piezo_velocity_m_per_s": self.piezo_velocity,
+            "t0_s": self.t0,
+            "t0_stderr_s": self.t0_stderr,
+            "noise_m": self.noise,
+            "fixed": [k for k, v in self.parameters.items() if not v["vary"]],
+            "correlations": self.correlations,
+            "success": self.success,
+            "message": self.message,
+        }
+
+
+# ---------------------------------------------------------------- model functions
+
+
+def model_z(
+    model: str,
+    t: FloatArray,
+    values: Mapping[str, float],
+    free_amplitude: float,
+    piezo_velocity: float,
+) -> FloatArray:
+    """z(t) [m] of ``model`` at parameter ``values`` (SI; names of :data:`PARAMETERS`)."""
+    t = np.asarray(t, dtype=np.float64)
+    if model in ("a11", "a9"):
+        from tapgrowth.growth.linear import a9_variant_z, a11_z
+
+        fn = a11_z if model == "a11" else a9_variant_z
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.asarray(
+                fn(t, values["p"], values["beta"], values["alpha"], free_amplitude, piezo_velocity),
+                dtype=np.float64,
+            )
+    if model in ("kv", "map"):
+        return _nonlinear_z(model, t, values, free_amplitude, piezo_velocity)
+    raise ValueError(f"model = {model!r}: must be one of {MODELS}")
+
+
+def _nonlinear_z(
+    model: str,
+    t: FloatArray,
+    values: Mapping[str, float],
+    free_amplitude: float,
+    piezo_velocity: float,
+) -> FloatArray:
+    from tapgrowth.growth import simulate
+    from tapgrowth.params import GrowthParameters
+
+    span = float(max(np.max(t), 0.0))
+    params = GrowthParameters().replace(
+        free_amplitude=free_amplitude,
+        piezo_velocity=piezo_velocity,
+        j0_fext=values["j0_fext"],
+        relaxation_time=values["relaxation_time"],
+        cutoff_distance=values["cutoff_distance"],
+        duration=max(span, 2.0 * GrowthParameters().cantilever.period),
+    )
+    opts: dict[str, Any] = {"on_collapse": "saturate"}
+    if model == "map":
+        opts["reading"] = "elapsed"
+    r = simulate(params, model=model, **opts)
+    h = np.interp(t, r.time, r.height)
+    return np.asarray(h - values["alpha"] * piezo_velocity * t, dtype=np.float64)
+
+
+def invert_linear_observables(
+    model: str,
+    s_e: float,
+    beta_e: float,
+    slope: float,
+    free_amplitude: float,
+    piezo_velocity: float,
+) -> dict[str, float]:
+    """(p, β, α) from the observables of z = S_e[1 − e^{−β_e t}] − slope·t (exact inverse).
+
+    S_e = P/(1 − c) · (1 + v_p/(2A_f β_e)) gives c = K/(2A_f + K) with
+    K = S_e/(1 + v_p/(2A_f β_e)); then P = 2A_f c, β = β_e/(1 − c), p = P√A_f, and α from
+    the slope: A11: slope = α v_p/(1 − c); A9: slope = (c/(1 − c) + α) v_p.
+    """
+    af, vp = free_amplitude, piezo_velocity
+    k = s_e / (1.0 + vp / (2.0 * af * beta_e))
+    c = k / (2.0 * af + k)
+    P = 2.0 * af * c
+    beta = beta_e / (1.0 - c)
+    alpha = slope * (1.0 - c) / vp if model == "a11" else slope / vp - c / (1.0 - c)
+    return {"p": P * math.sqrt(af), "beta": beta, "alpha": alpha}
+
+
+def _observables_start(t: FloatArray, z: FloatArray) -> tuple[float, float, float]:
+    """(S_e, β_e, slope) by a grid over β_e with the linear parameters solved exactly."""
+    span = float(t[-1] - t[0]) if t.size > 1 else 1.0
+    best = (math.inf, 0.0, 1.0, 0.0)
+    for b in np.geomspace(0.3 / span, 3000.0 / span, 160):
+        X = np.column_stack([-np.expm1(-b * t), -t])
+        coef, *_ = np.linalg.lstsq(X, z, rcond=None)
+        sse = float(np.sum((X @ coef - z) ** 2))
+        if sse < best[0] and coef[0] > 0:
+            best = (sse, float(coef[0]), float(b), float(coef[1]))
+    return best[1], best[2], best[3]
+
+
+# ---------------------------------------------------------------- data preparation
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    t: FloatArray
+    z: FloatArray
+    t0: float
+    sigma: float
+    free_amplitude: float
+    piezo_velocity: float
+    shift_free: bool = False
+    dt: float = 0.0
+
+
+#: with ``t0="auto"``, points before the rough onset included, and the onset left free within
+#: ± this many samples of it
+ONSET_SLACK = 6
+
+
+def _prepare(
+    curve: Curve,
+    free_amplitude: float | None,
+    piezo_velocity: float | None,
+    t0: float | str,
+    t_end: float | None,
+) -> _Prepared:
+    src = f"{curve.metadata.source} curve {curve.label}"
+    seg = curve.retract
+    if seg.amplitude_unit != "m":
+        raise DataError(
+            f"{src}: amplitude in {seg.amplitude_unit}, not calibrated; give a "
+            "sensitivity (m/V) to convert it"
+        )
+    af = free_amplitude if free_amplitude is not None else curve.metadata.free_amplitude
+    if af is None or not af > 0:
+        raise DataError(f"{src}: free amplitude unknown; give it (--free-amplitude)")
+    vp = piezo_velocity if piezo_velocity is not None else curve.metadata.piezo_velocity
+    if vp is None:
+        vp = seg.velocity()
+    if vp is None or not vp > 0:
+        raise DataError(f"{src}: piezo velocity unknown; give it (--piezo-velocity)")
+    t_all = seg.elapsed(vp)
+    assert t_all is not None
+    a = seg.amplitude
+    if isinstance(t0, str):
+        if t0 != "auto":
+            raise ValueError(f"t0 = {t0!r}: must be 'auto' or a time in s")
+        from tapgrowth.analysis.rates import segment_growth_rate
+
+        g = segment_growth_rate(seg, vp)
+        if not g.ok:
+            raise DataError(f"{src}: no growth event to fit ({g.reason})")
+        t_start = float(g.onset_time) if math.isfinite(g.onset_time) else 0.0
+        shift_free = True
+    else:
+        t_start = float(t0)
+        shift_free = False
+    dt = float(np.median(np.diff(t_all)))
+    i0 = int(np.searchsorted(t_all, t_start - 1e-15))
+    if shift_free:
+        i0 = max(0, i0 - ONSET_SLACK)
+    if i0 >= t_all.size - MIN_FIT_POINTS:
+        raise DataError(f"{src}: t0 = {t_start:g} s leaves fewer than {MIN_FIT_POINTS} points")
+    t = t_all[i0:] - t_start
+    zz = af - a[i0:]
+    if t_end is not None:
+        keep = t <= t_end
+    else:
+        # up to the return of the amplitude to its level at t0 (z back at its start)
+        from scipy.ndimage import median_filter
+
+        zs = median_filter(zz, size=5, mode="nearest")
+        i_max = int(np.argmax(zs))
+        pre = t < 0
+        level = float(np.median(zs[pre])) if np.count_nonzero(pre) >= 3 else float(zs[0])
+        back = np.flatnonzero(zs[i_max:] <= level + estimate_noise(a))
+        n = i_max + int(back[0]) + 1 if back.size else zz.size
+        keep = np.arange(zz.size) < n
+    t, zz = t[keep], zz[keep]
+    if t.size < MIN_FIT_POINTS:
+        raise DataError(
+            f"{src}: only {t.size} points in the fit window, at least "
+            f"{MIN_FIT_POINTS} are needed (too few points)"
+        )
+    sigma = estimate_noise(a)
+    if not (math.isfinite(sigma) and sigma > 0):
+        sigma = float(np.std(np.diff(zz))) / math.sqrt(2.0) or 1e-12
+    return _Prepared(
+        t=t,
+        z=zz,
+        t0=t_start,
+        sigma=sigma,
+        free_amplitude=float(af),
+        piezo_velocity=float(vp),
+        shift_free=shift_free,
+        dt=dt,
+    )
+
+
+# ---------------------------------------------------------------- the fit
+
+
+def _scales(model: str, prep: _Prepared) -> dict[str, float]:
+    af = prep.free_amplitude
+    span = float(prep.t[-1]) if prep.t[-1] > 0 else 1.0
+    if model in ("a11", "a9"):
+        return {"p": af**1.5, "beta": 1.0 / span, "alpha": 1.0}
+    return {"j0_fext": af, "relaxation_time": span, "cutoff_distance": 1e-9, "alpha": 1.0}
+
+
+def _start(model: str, prep: _Prepared, fix: Mapping[str, float]) -> dict[str, float]:
+    keep = prep.t >= 0
+    s_e, beta_e, slope = _observables_start(prep.t[keep], prep.z[keep])
+    lin = invert_linear_observables(
+        "a11" if model == "a11" else "a9",
+        s_e,
+        beta_e,
+        slope,
+        prep.free_amplitude,
+        prep.piezo_velocity,
+    )
+    if model in ("a11", "a9"):
+        return lin
+    dc = fix.get("cutoff_distance", 3e-9)
+    return {
+        "j0_fext": lin["p"] * math.pi / math.sqrt(2.0 * dc),
+        "relaxation_time": 1.0 / lin["beta"],
+        "cutoff_distance": dc,
+        "alpha": lin["alpha"],
+    }
+
+
+def fit_curve(
+    curve: Curve,
+    model: str = "a11",
+    *,
+    free_amplitude: float | None = None,
+    piezo_velocity: float | None = None,
+    t0: float | str = "auto",
+    fix: Mapping[str, float] | None = None,
+    t_end: float | None = None,
+    start: Mapping[str, float] | None = None,
+) -> FitResult:
+    """Fit ``model`` to the retract segment of ``curve`` (calibrated, in m).
+
+    Parameters
+    ----------
+    curve : Curve
+        The data; its retract segment is used.
+    model : str
+        ``a11``, ``a9``, ``kv`` or ``map``.
+    free_amplitude, piezo_velocity : float, optional
+        A_f [m] and v_p [m/s]; default the curve's metadata (v_p also from a time channel).
+    t0 : "auto" or float
+        Start of the growth [s from the start of the retract]; ``"auto"``: the onset found
+        by :func:`~tapgrowth.analysis.rates.growth_rate`.
+    fix : mapping, optional
+        ``{name: value}`` parameters held fixed [SI].
+    t_end : float, optional
+        Last time fitted [s after t0]; default: the return of the amplitude (module doc).
+    start : mapping, optional
+        Starting values [SI] overriding the automatic ones.
+
+    Raises
+    ------
+    DataError
+        Uncalibrated amplitude, unknown A_f or v_p, no growth event, too few points.
+    ValueError
+        Unknown model or parameter name.
+    """
+    import lmfit
+
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {MODELS}")
+    fix = dict(fix or {})
+    names = list(PARAMETERS[model])
+    unknown = set(fix) - set(names)
+    if unknown:
+        raise ValueError(f"--fix {sorted(unknown)}: model {model} has parameters {names}")
+    prep = _prepare(curve, free_amplitude, piezo_velocity, t0, t_end)
+    scales = _scales(model, prep)
+    init = _start(model, prep, fix)
+    init.update(start or {})
+    init.update(fix)
+    af, vp = prep.free_amplitude, prep.piezo_velocity
+
+    params = lmfit.Parameters()
+    for n in names:
+        sc = scales[n]
+        lo, hi = -np.inf, np.inf
+        if n in ("p", "beta", "j0_fext", "relaxation_time", "cutoff_distance"):
+            lo = 1e-9
+        if n == "p":
+            hi = 2.0 * 0.999  # c = P/(2A_f) < 1, i.e. β_e > 0
+        if n == "alpha":
+            lo, hi = -10.0, 10.0
+        if n == "cutoff_distance":
+            hi = 0.999 * 2.0 * af / 1e-9  # keep the arccos defined at A = A_f
+        v0 = float(init[n]) / sc
+        if not math.isfinite(v0):
+            v0 = 1.0
+        v0 = min(max(v0, lo if math.isfinite(lo) else v0), hi if math.isfinite(hi) else v0)
+        if n == "p" and model in ("a11", "a9"):
+            v0 = min(max(v0, 1e-6), 1.9)
+        params.add(n, value=v0, min=lo, max=hi, vary=n not in fix)
+
+    if prep.shift_free:
+        params.add("onset_shift", value=0.0, min=-ONSET_SLACK, max=ONSET_SLACK)
+
+    def times(pars: Any) -> FloatArray:
+        if prep.shift_free:
+            return np.maximum(prep.t - pars["onset_shift"].value * prep.dt, 0.0)
+        return prep.t
+
+    def residual(pars: Any) -> FloatArray:
+        values = {n: pars[n].value * scales[n] for n in names}
+        zm = model_z(model, times(pars), values, af, vp)
+        r = (prep.z - zm) / prep.sigma
+        return np.where(np.isfinite(r), r, 1e6)
+
+    mini = lmfit.Minimizer(residual, params, nan_policy="omit")
+    res = mini.minimize(method="leastsq")
+    out: dict[str, dict[str, Any]] = {}
+    for n in names:
+        p = res.params[n]
+        se = (
+            p.stderr * scales[n]
+            if (p.vary and p.stderr is not None and math.isfinite(p.stderr))
+            else None
+        )
+        out[n] = {
+            "value": float(p.value * scales[n]),
+            "stderr": se,
+            "vary": bool(p.vary),
+            "unit": PARAMETERS[model][n],
+        }
+    corr: dict[str, float] = {}
+    for n in names:
+        p = res.params[n]
+        if p.vary and p.correl:
+            for m, v in p.correl.items():
+                if m in names and names.index(m) > names.index(n):
+                    corr[f"{n},{m}"] = float(v)
+    values = {n: out[n]["value"] for n in names}
+    t_model = times(res.params)
+    z_fit = model_z(model, t_model, values, af, vp)
+    t0_fit, t0_se = prep.t0, None
+    if prep.shift_free:
+        sh = res.params["onset_shift"]
+        t0_fit = prep.t0 + sh.value * prep.dt
+        t0_se = sh.stderr * prep.dt if sh.stderr is not None else None
+    return FitResult(
+        model=model,
+        parameters=out,
+        reduced_chi2=float(res.redchi),
+        n_points=int(prep.t.size),
+        free_amplitude=af,
+        piezo_velocity=vp,
+        t0=t0_fit,
+        t0_stderr=t0_se,
+        noise=prep.sigma,
+        correlations=corr,
+        time=prep.t + prep.t0 - t0_fit,
+        z=prep.z,
+        z_fit=z_fit,
+        success=bool(res.success),
+        message=str(res.message),
+        report=lmfit.fit_report(res),
+        curve=f"{curve.metadata.source}#{curve.label}",
+    )
+
+
+def fit_row(curve: Curve, model: str = "a11", **options: Any) -> dict[str, Any]:
+    """One batch row: file, curve, A_f, and each parameter with its stderr, or the failure.
+
+    Never raises for bad data: a :class:`DataError` / ``ValueError`` becomes
+    ``status = "failed"`` with its reason.
+    """
+    base: dict[str, Any] = {"file": curve.metadata.source, "curve": curve.label, "model": model}
+    try:
+        r = fit_curve(curve, model, **options)
+    except (DataError, ValueError, ArithmeticError) as exc:
+        return {**base, "status": "failed", "reason": str(exc).splitlines()[0]}
+    row = {
+        **base,
+        "status": "ok",
+        "reason": "",
+        "free_amplitude": r.free_amplitude,
+        "piezo_velocity": r.piezo_velocity,
+        "t0": r.t0,
+        "n_points": r.n_points,
+        "reduced_chi2": r.reduced_chi2,
+    }
+    for n, d in r.parameters.items():
+        row[n] = d["value"]
+        row[f"{n}_stderr"] = d["stderr"]
+    return row
+
+
+def fit_batch(
+    curves: Iterable[Curve],
+    model: str = "a11",
+    per_curve: Mapping[str, Mapping[str, Any]] | None = None,
+    **options: Any,
+) -> Any:
+    """Fit every curve; one row per curve (failures recorded) as a pandas DataFrame.
+
+    ``per_curve`` maps ``curve.label`` to options for that curve only (e.g. its
+    ``free_amplitude``).
+    """
+    import pandas as pd
+
+    rows = []
+    for c in curves:
+        opts = {**options, **dict((per_curve or {}).get(c.label, {}))}
+        rows.append(fit_row(c, model, **opts))
+    return pd.DataFrame(rows)
