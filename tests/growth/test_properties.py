@@ -47,9 +47,8 @@ def test_bounds_and_signs(p, m, saturate):
     for arr in (r.time, r.piezo, r.height, r.z, r.amplitude, r.residence_fraction):
         assert np.all(np.isfinite(arr))
     assert np.all((r.residence_fraction >= 0) & (r.residence_fraction <= 1))
-    if model != "linear":  # the linearization has a negative drift term (c beta/beta_e v_p t)
-        # an attractive force never pushes the surface down
-        assert np.all(r.height >= -1e-20)
+    # an attractive force never pushes the surface down
+    assert np.all(r.height >= -1e-20)
     assert np.all(np.diff(r.time) > 0)
     if opts.get("static_force") == "exact":  # the oscillation is extinguished at A = 0
         assert np.all(r.amplitude >= 0)

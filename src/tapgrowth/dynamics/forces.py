@@ -47,8 +47,13 @@ def force_law_code(name: str) -> int:
         raise ValueError(f"force_law = {name!r}: must be one of {list(FORCE_LAWS)}") from None
 
 
-def force_coefficients(contact: ContactModel, tip: Tip, length_scale: float = 1.0,
-                       force_scale: float = 1.0, rate_scale: float = 1.0) -> NDArray[np.float64]:
+def force_coefficients(
+    contact: ContactModel,
+    tip: Tip,
+    length_scale: float = 1.0,
+    force_scale: float = 1.0,
+    rate_scale: float = 1.0,
+) -> NDArray[np.float64]:
     """Pack the coefficients of the force law, scaled.
 
     With gap d = L·d̂, force F = F0·F̂ and time t = t̂/ω (``rate_scale`` = ω, so that
@@ -113,8 +118,12 @@ def _force_array(law: int, d: np.ndarray, ddot: np.ndarray, c: np.ndarray) -> np
     return out
 
 
-def tip_sample_force(gap: ArrayLike, contact: ContactModel | None = None, tip: Tip | None = None,
-                     gap_rate: ArrayLike = 0.0) -> NDArray[np.float64]:
+def tip_sample_force(
+    gap: ArrayLike,
+    contact: ContactModel | None = None,
+    tip: Tip | None = None,
+    gap_rate: ArrayLike = 0.0,
+) -> NDArray[np.float64]:
     """Force on the tip [N] (positive = repulsive, upward) at gap d [m] and gap rate ḋ [m/s]
     with the compiled force law of ``contact`` (see the module docstring for the formulas)."""
     contact = ContactModel() if contact is None else contact
@@ -122,6 +131,10 @@ def tip_sample_force(gap: ArrayLike, contact: ContactModel | None = None, tip: T
     d = np.asarray(gap, dtype=float)
     dd = np.broadcast_to(np.asarray(gap_rate, dtype=float), d.shape)
     c = force_coefficients(contact, tip)
-    out = _force_array(force_law_code(contact.force_law), np.ascontiguousarray(d.ravel()),
-                       np.ascontiguousarray(dd.ravel()), c)
+    out = _force_array(
+        force_law_code(contact.force_law),
+        np.ascontiguousarray(d.ravel()),
+        np.ascontiguousarray(dd.ravel()),
+        c,
+    )
     return out.reshape(d.shape)

@@ -70,8 +70,9 @@ N_OUT = len(OUT_COLUMNS)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _solve_glassy(law: int, attract_only: bool, dbase: float, hg0: float, jg: float,
-                  c: np.ndarray) -> float:
+def _solve_glassy(
+    law: int, attract_only: bool, dbase: float, hg0: float, jg: float, c: np.ndarray
+) -> float:
     """Newton for h_g = ĵ_g f_s(dbase − h_g), f_s = −(elastic or attractive force on the tip)."""
     if jg == 0.0:
         return 0.0
@@ -92,10 +93,25 @@ def _solve_glassy(law: int, attract_only: bool, dbase: float, hg0: float, jg: fl
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _deriv(x: float, v: float, hv: float, hg: float, zc: float, zr: float, cosu: float,
-           law: int, c: np.ndarray, kind: int, tau: float, jj: float, jg: float,
-           attract_only: bool, om: float, q: float, fd: float
-           ) -> tuple[float, float, float, float, float, float, float, float]:
+def _deriv(
+    x: float,
+    v: float,
+    hv: float,
+    hg: float,
+    zc: float,
+    zr: float,
+    cosu: float,
+    law: int,
+    c: np.ndarray,
+    kind: int,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+) -> tuple[float, float, float, float, float, float, float, float]:
     """Right-hand side at one state: (x', v', h_v', f_ts, gap, f_s, f_s_attr, h_g)."""
     if kind == 0:
         d = zc + x
@@ -135,10 +151,26 @@ def _deriv(x: float, v: float, hv: float, hg: float, zc: float, zr: float, cosu:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def run_segments(state: np.ndarray, zc_start: np.ndarray, zc_rate: float, n_periods: int,
-                 n_skip: int, n_avg: int, n_steps: int, law: int, c: np.ndarray, kind: int,
-                 tau: float, jj: float, jg: float, attract_only: bool, om: float, q: float,
-                 fd: float, out: np.ndarray) -> int:
+def run_segments(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    kind: int,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
     """Integrate segment after segment, carrying ``state`` = [x, x', h_v, h_g] (in place).
 
     Segment k starts at rest-position distance ``zc_start[k]`` and moves at ``zc_rate`` (per
@@ -188,21 +220,31 @@ def run_segments(state: np.ndarray, zc_start: np.ndarray, zc_rate: float, n_peri
                 ch = ctab[2 * i + 1]
                 c1 = ctab[(2 * i + 2) % two_n]
                 k1x, k1v, k1h, fts, d, fs, fsa, hg = _deriv(
-                    x, v, hv, hg, zc, zc_rate, c0, law, c, kind, tau, jj, jg, attract_only,
-                    om, q, fd)
+                    x,
+                    v,
+                    hv,
+                    hg,
+                    zc,
+                    zc_rate,
+                    c0,
+                    law,
+                    c,
+                    kind,
+                    tau,
+                    jj,
+                    jg,
+                    attract_only,
+                    om,
+                    q,
+                    fd,
+                )
                 if rec:
                     h = hv + hg
                     s_zc += zc
                     s_xc += x * c0
                     s_xs += x * stab[2 * i]
                     s_x += x
-                    s_fv += fts * v
                     s_fx += fts * x
-                    s_h += h
-                    s_dr += fd * c0 * v
-                    s_v2 += v * v
-                    s_fs += fs
-                    s_fsa += fsa
                     if d <= dc:
                         n_res += 1
                     if d <= a0:
@@ -217,18 +259,84 @@ def run_segments(state: np.ndarray, zc_start: np.ndarray, zc_rate: float, n_peri
                         min_h = h
                     n_acc += 1
                 zh = zc + zc_rate * 0.5 * du
-                k2x, k2v, k2h, _, _, _, _, hg2 = _deriv(
-                    x + 0.5 * du * k1x, v + 0.5 * du * k1v, hv + 0.5 * du * k1h, hg, zh,
-                    zc_rate, ch, law, c, kind, tau, jj, jg, attract_only, om, q, fd)
-                k3x, k3v, k3h, _, _, _, _, hg3 = _deriv(
-                    x + 0.5 * du * k2x, v + 0.5 * du * k2v, hv + 0.5 * du * k2h, hg2, zh,
-                    zc_rate, ch, law, c, kind, tau, jj, jg, attract_only, om, q, fd)
-                k4x, k4v, k4h, _, _, _, _, _ = _deriv(
-                    x + du * k3x, v + du * k3v, hv + du * k3h, hg3, zc + zc_rate * du,
-                    zc_rate, c1, law, c, kind, tau, jj, jg, attract_only, om, q, fd)
+                x2 = x + 0.5 * du * k1x
+                v2 = v + 0.5 * du * k1v
+                h2 = hv + 0.5 * du * k1h
+                k2x, k2v, k2h, fts2, _, fs2, fsa2, hg2 = _deriv(
+                    x2,
+                    v2,
+                    h2,
+                    hg,
+                    zh,
+                    zc_rate,
+                    ch,
+                    law,
+                    c,
+                    kind,
+                    tau,
+                    jj,
+                    jg,
+                    attract_only,
+                    om,
+                    q,
+                    fd,
+                )
+                x3 = x + 0.5 * du * k2x
+                v3 = v + 0.5 * du * k2v
+                h3 = hv + 0.5 * du * k2h
+                k3x, k3v, k3h, fts3, _, fs3, fsa3, hg3 = _deriv(
+                    x3,
+                    v3,
+                    h3,
+                    hg2,
+                    zh,
+                    zc_rate,
+                    ch,
+                    law,
+                    c,
+                    kind,
+                    tau,
+                    jj,
+                    jg,
+                    attract_only,
+                    om,
+                    q,
+                    fd,
+                )
+                x4 = x + du * k3x
+                v4 = v + du * k3v
+                h4 = hv + du * k3h
+                k4x, k4v, k4h, fts4, _, fs4, fsa4, hg4 = _deriv(
+                    x4,
+                    v4,
+                    h4,
+                    hg3,
+                    zc + zc_rate * du,
+                    zc_rate,
+                    c1,
+                    law,
+                    c,
+                    kind,
+                    tau,
+                    jj,
+                    jg,
+                    attract_only,
+                    om,
+                    q,
+                    fd,
+                )
+                if rec:
+                    # Simpson (RK4-stage) weights: the step integrals consistent with the scheme
+                    s_fv += (fts * v + 2.0 * fts2 * v2 + 2.0 * fts3 * v3 + fts4 * v4) / 6.0
+                    s_dr += fd * (c0 * v + 2.0 * ch * (v2 + v3) + c1 * v4) / 6.0
+                    s_v2 += (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4) / 6.0
+                    s_fs += (fs + 2.0 * fs2 + 2.0 * fs3 + fs4) / 6.0
+                    s_fsa += (fsa + 2.0 * fsa2 + 2.0 * fsa3 + fsa4) / 6.0
+                    s_h += (hv + hg + 2.0 * (h2 + hg2) + 2.0 * (h3 + hg3) + h4 + hg4) / 6.0
                 x += du / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
                 v += du / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
                 hv += du / 6.0 * (k1h + 2.0 * k2h + 2.0 * k3h + k4h)
+                hg = hg4
             if rec and (p - n_skip + 1) % n_avg == 0:
                 n = float(n_acc)
                 cycles = n / n_steps

@@ -33,8 +33,7 @@ def amplitude_phase(x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], ND
     return np.hypot(xa, ya), wrap_phase_deg(np.degrees(np.arctan2(ya, xa)))
 
 
-def demodulate(time: ArrayLike, signal: ArrayLike, frequency: float
-               ) -> tuple[float, float, float]:
+def demodulate(time: ArrayLike, signal: ArrayLike, frequency: float) -> tuple[float, float, float]:
     """Demodulate a uniformly sampled ``signal`` at ``frequency`` [Hz] over ``time`` [s].
 
     Returns (amplitude, phase lag [deg], mean).  The samples should span a whole number of

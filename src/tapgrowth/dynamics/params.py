@@ -46,13 +46,29 @@ SAMPLE_FORCES: dict[str, int] = {"total": 0, "attractive": 1}
 part (the paper's assumption that only the attraction acts on the polymer)."""
 
 
-def _f(default: Any, unit: str, symbol: str, doc: str, low: float | None = None,
-       high: float | None = None, *, low_inclusive: bool = False,
-       choices: tuple[str, ...] | None = None, integer: bool = False) -> Any:
+def _f(
+    default: Any,
+    unit: str,
+    symbol: str,
+    doc: str,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_inclusive: bool = False,
+    choices: tuple[str, ...] | None = None,
+    integer: bool = False,
+) -> Any:
     return field(
         default=default,
-        metadata={"unit": unit, "symbol": symbol, "doc": doc, "range": (low, high),
-                  "low_inclusive": low_inclusive, "choices": choices, "integer": integer},
+        metadata={
+            "unit": unit,
+            "symbol": symbol,
+            "doc": doc,
+            "range": (low, high),
+            "low_inclusive": low_inclusive,
+            "choices": choices,
+            "integer": integer,
+        },
     )
 
 
@@ -107,10 +123,12 @@ class ContactModel:
 
     force_law: str = _f("vdw-dmt", "", "", "force law", choices=tuple(FORCE_LAWS))
     effective_modulus: float = _f(1.0e9, "Pa", "E*", "effective (reduced) contact modulus", 0.0)
-    contact_damping: float = _f(0.0, "Pa*s", "η", "viscous contact damping coefficient", 0.0,
-                                low_inclusive=True)
-    step_force: float | None = _f(None, "N", "F_ext",
-                                  "attraction of the rectangular law (None: HR/(6a0²))", 0.0)
+    contact_damping: float = _f(
+        0.0, "Pa*s", "η", "viscous contact damping coefficient", 0.0, low_inclusive=True
+    )
+    step_force: float | None = _f(
+        None, "N", "F_ext", "attraction of the rectangular law (None: HR/(6a0²))", 0.0
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -134,13 +152,16 @@ class Surface:
     """
 
     kind: str = _f("rigid", "", "", "surface model", choices=tuple(SURFACE_KINDS))
-    compliance: float = _f(1.0, "m/N", "J_0", "equilibrium (relaxed) compliance", 0.0,
-                           low_inclusive=True)
+    compliance: float = _f(
+        1.0, "m/N", "J_0", "equilibrium (relaxed) compliance", 0.0, low_inclusive=True
+    )
     relaxation_time: float = _f(143e-6, "s", "τ_N", "surface relaxation time", 0.0)
-    glassy_compliance: float = _f(0.0, "m/N", "J_g", "instantaneous compliance (SLS only)", 0.0,
-                                  low_inclusive=True)
-    sample_force: str = _f("total", "", "", "force felt by the surface",
-                           choices=tuple(SAMPLE_FORCES))
+    glassy_compliance: float = _f(
+        0.0, "m/N", "J_g", "instantaneous compliance (SLS only)", 0.0, low_inclusive=True
+    )
+    sample_force: str = _f(
+        "total", "", "", "force felt by the surface", choices=tuple(SAMPLE_FORCES)
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -151,13 +172,23 @@ class Surface:
             )
 
     @classmethod
-    def from_product(cls, j0_fext: float, relaxation_time: float, tip: Tip,
-                     kind: str = "kelvin-voigt", **kwargs: Any) -> Surface:
+    def from_product(
+        cls,
+        j0_fext: float,
+        relaxation_time: float,
+        tip: Tip,
+        kind: str = "kelvin-voigt",
+        **kwargs: Any,
+    ) -> Surface:
         """Map the paper's J0·F_ext [m] and τ_N to a surface: J0 = J0·F_ext / F_ext(a0), with
         F_ext(a0) = HR/(6 a0²) (Eq. 4 at the contact distance; 3.06 nN for the defaults, so the
         Fig. 7 value 15 nm gives J0 = 4.9 m/N, a stiffness of 0.20 N/m)."""
-        return cls(kind=kind, compliance=j0_fext / tip.force_at_contact,
-                   relaxation_time=relaxation_time, **kwargs)
+        return cls(
+            kind=kind,
+            compliance=j0_fext / tip.force_at_contact,
+            relaxation_time=relaxation_time,
+            **kwargs,
+        )
 
 
 @dataclass(frozen=True)
@@ -169,13 +200,21 @@ class Numerics:
     (default: the last fifth).
     """
 
-    steps_per_period: int = _f(512, "", "N", "integration steps per drive period", 8,
-                               low_inclusive=True, integer=True)
-    periods_per_point: int = _f(600, "", "", "drive periods per distance point", 1,
-                                low_inclusive=True, integer=True)
-    averaging_periods: int | None = _f(None, "", "",
-                                       "periods demodulated at the end of each point", 1,
-                                       low_inclusive=True, integer=True)
+    steps_per_period: int = _f(
+        512, "", "N", "integration steps per drive period", 8, low_inclusive=True, integer=True
+    )
+    periods_per_point: int = _f(
+        600, "", "", "drive periods per distance point", 1, low_inclusive=True, integer=True
+    )
+    averaging_periods: int | None = _f(
+        None,
+        "",
+        "",
+        "periods demodulated at the end of each point",
+        1,
+        low_inclusive=True,
+        integer=True,
+    )
 
     def __post_init__(self) -> None:
         _validate(self)

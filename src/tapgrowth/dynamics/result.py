@@ -27,8 +27,10 @@ _CHANNELS: dict[str, tuple[str, str]] = {
     "mean_deflection": ("m", "mean tip deflection"),
     "min_gap": ("m", "minimum tip-sample gap"),
     "max_force": ("N", "tip-sample force of largest magnitude, on the tip (+ repulsive)"),
-    "dissipated_energy": ("J", "energy dissipated per cycle in the tip-sample interaction, "
-                               "−∮F_ts dz"),
+    "dissipated_energy": (
+        "J",
+        "energy dissipated per cycle in the tip-sample interaction, −∮F_ts dz",
+    ),
     "virial": ("N*m", "virial (1/T)∫F_ts z dt"),
     "height": ("m", "mean surface height h"),
     "drive_energy": ("J", "energy input by the drive per cycle"),
@@ -98,24 +100,36 @@ class CurveResult(_Channels):
         coordinates; units in each variable's attrs."""
         import xarray as xr
 
-        data = {k: ("point", v, {"units": _CHANNELS[k][0], "long_name": _CHANNELS[k][1]})
-                for k, v in _table(self, ("zc", "direction")).items()}
-        return xr.Dataset(data, coords={"zc": ("point", self.zc, {"units": "m"}),
-                                        "direction": ("point", self.direction)},
-                          attrs={"tapgrowth_version": self.version})
+        data = {
+            k: ("point", v, {"units": _CHANNELS[k][0], "long_name": _CHANNELS[k][1]})
+            for k, v in _table(self, ("zc", "direction")).items()
+        }
+        return xr.Dataset(
+            data,
+            coords={
+                "zc": ("point", self.zc, {"units": "m"}),
+                "direction": ("point", self.direction),
+            },
+            attrs={"tapgrowth_version": self.version},
+        )
 
     def points(self) -> list[dict[str, Any]]:
         """The rows of the CLI's ``--json`` (SI; NaN where undefined)."""
         rows = []
         for i in range(self.zc.size):
-            rows.append({
-                "zc_m": float(self.zc[i]), "direction": str(self.direction[i]),
-                "amplitude_m": float(self.amplitude[i]), "phase_deg": float(self.phase_deg[i]),
-                "mean_deflection_m": float(self.mean_deflection[i]),
-                "min_gap_m": float(self.min_gap[i]), "max_force_N": float(self.max_force[i]),
-                "dissipated_energy_J": float(self.dissipated_energy[i]),
-                "height_m": float(self.height[i]),
-            })
+            rows.append(
+                {
+                    "zc_m": float(self.zc[i]),
+                    "direction": str(self.direction[i]),
+                    "amplitude_m": float(self.amplitude[i]),
+                    "phase_deg": float(self.phase_deg[i]),
+                    "mean_deflection_m": float(self.mean_deflection[i]),
+                    "min_gap_m": float(self.min_gap[i]),
+                    "max_force_N": float(self.max_force[i]),
+                    "dissipated_energy_J": float(self.dissipated_energy[i]),
+                    "height_m": float(self.height[i]),
+                }
+            )
         return rows
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Any:
@@ -150,11 +164,15 @@ class RampResult(_Channels):
         """An xarray Dataset on the dimension ``time``."""
         import xarray as xr
 
-        data = {k: ("time", v, {"units": _CHANNELS.get(k, ("m", ""))[0]})
-                for k, v in _table(self, ("time",)).items()}
-        return xr.Dataset(data, coords={"time": ("time", self.time, {"units": "s"})},
-                          attrs={"tapgrowth_version": self.version, "velocity_m_per_s":
-                                 self.velocity})
+        data = {
+            k: ("time", v, {"units": _CHANNELS.get(k, ("m", ""))[0]})
+            for k, v in _table(self, ("time",)).items()
+        }
+        return xr.Dataset(
+            data,
+            coords={"time": ("time", self.time, {"units": "s"})},
+            attrs={"tapgrowth_version": self.version, "velocity_m_per_s": self.velocity},
+        )
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Any:
         """Amplitude against time (delegates to :mod:`tapgrowth.plotting.dynamics`)."""

@@ -5,6 +5,7 @@ point) and continuous (piezo ramp at v_p, one output row per drive cycle) — is
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,8 +20,9 @@ __all__ = ["approach_retract", "distance_points", "ramp", "run_points"]
 Progress = Callable[[int], None]
 
 
-def distance_points(zc_start: float, zc_stop: float, zc_step: float,
-                    retrace: bool = True) -> tuple[NDArray[np.float64], NDArray[np.str_]]:
+def distance_points(
+    zc_start: float, zc_stop: float, zc_step: float, retrace: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.str_]]:
     """The zc values [m] from ``zc_start`` to ``zc_stop`` (included when on the grid) in steps of
     ``|zc_step|``, then back to ``zc_start`` when ``retrace``; and each point's direction
     (``"approach"`` where zc decreases, ``"retract"`` where it increases)."""
@@ -28,8 +30,10 @@ def distance_points(zc_start: float, zc_stop: float, zc_step: float,
         if not np.isfinite(v):
             raise ValueError(f"{name} = {v!r} m: must be finite")
     if zc_step == 0 or zc_start == zc_stop:
-        raise ValueError(f"zc_step = {zc_step!r} m and zc_start = {zc_start!r} m, zc_stop = "
-                         f"{zc_stop!r} m: need a non-zero step between distinct ends")
+        raise ValueError(
+            f"zc_step = {zc_step!r} m and zc_start = {zc_start!r} m, zc_stop = "
+            f"{zc_stop!r} m: need a non-zero step between distinct ends"
+        )
     step = abs(zc_step)
     n = int(np.floor(abs(zc_stop - zc_start) / step * (1 + 1e-12))) + 1
     if n > 1_000_000:
@@ -47,9 +51,13 @@ def distance_points(zc_start: float, zc_stop: float, zc_step: float,
     return zc, direction
 
 
-def run_points(system: TappingSystem, zc: ArrayLike, state: NDArray[np.float64] | None = None,
-               progress: Progress | None = None, chunk: int = 4
-               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def run_points(
+    system: TappingSystem,
+    zc: ArrayLike,
+    state: NDArray[np.float64] | None = None,
+    progress: Progress | None = None,
+    chunk: int = 4,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Run the stepwise protocol over ``zc`` [m]: raw kernel rows (scaled units) and the final
     scaled state.  ``state`` (scaled [x, x', h_v, h_g]) defaults to the free oscillation."""
     zc_arr = np.asarray(zc, dtype=float).ravel()
@@ -62,32 +70,63 @@ def run_points(system: TappingSystem, zc: ArrayLike, state: NDArray[np.float64] 
     zs = zc_arr / system.free_amplitude
     for i0 in range(0, zs.size, chunk):
         sl = slice(i0, min(i0 + chunk, zs.size))
-        run_segments(st, np.ascontiguousarray(zs[sl]), 0.0, n_per, n_per - n_avg, n_avg,
-                     int(num.steps_per_period), args["law"], args["c"], args["kind"],
-                     args["tau"], args["jj"], args["jg"], args["attract_only"], args["om"],
-                     args["q"], args["fd"], out[sl])
+        run_segments(
+            st,
+            np.ascontiguousarray(zs[sl]),
+            0.0,
+            n_per,
+            n_per - n_avg,
+            n_avg,
+            int(num.steps_per_period),
+            args["law"],
+            args["c"],
+            args["kind"],
+            args["tau"],
+            args["jj"],
+            args["jg"],
+            args["attract_only"],
+            args["om"],
+            args["q"],
+            args["fd"],
+            out[sl],
+        )
         if progress is not None:
             progress(sl.stop - sl.start)
     return out, st
 
 
-def _channels(system: TappingSystem, raw: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+def _channels(system: TappingSystem, raw: NDArray[np.float64]) -> dict[str, Any]:
     L = system.free_amplitude
     F = system.force_scale
     E = system.energy_scale
     amp, ph = amplitude_phase(raw[:, 1], raw[:, 2])
     return {
-        "zc": raw[:, 0] * L, "amplitude": amp * L, "phase_deg": ph,
-        "mean_deflection": raw[:, 3] * L, "min_gap": raw[:, 4] * L, "max_force": raw[:, 5] * F,
-        "dissipated_energy": raw[:, 6] * E, "virial": raw[:, 7] * F * L,
-        "height": raw[:, 8] * L, "drive_energy": raw[:, 9] * E, "damping_energy": raw[:, 10] * E,
-        "sample_force": raw[:, 11] * F, "attractive_force": raw[:, 12] * F,
-        "residence_fraction": raw[:, 13].copy(), "contact_fraction": raw[:, 14].copy(),
+        "zc": raw[:, 0] * L,
+        "amplitude": amp * L,
+        "phase_deg": ph,
+        "mean_deflection": raw[:, 3] * L,
+        "min_gap": raw[:, 4] * L,
+        "max_force": raw[:, 5] * F,
+        "dissipated_energy": raw[:, 6] * E,
+        "virial": raw[:, 7] * F * L,
+        "height": raw[:, 8] * L,
+        "drive_energy": raw[:, 9] * E,
+        "damping_energy": raw[:, 10] * E,
+        "sample_force": raw[:, 11] * F,
+        "attractive_force": raw[:, 12] * F,
+        "residence_fraction": raw[:, 13].copy(),
+        "contact_fraction": raw[:, 14].copy(),
     }
 
 
-def approach_retract(system: TappingSystem, zc_start: float, zc_stop: float, zc_step: float,
-                     retrace: bool = True, progress: Progress | None = None) -> CurveResult:
+def approach_retract(
+    system: TappingSystem,
+    zc_start: float,
+    zc_stop: float,
+    zc_step: float,
+    retrace: bool = True,
+    progress: Progress | None = None,
+) -> CurveResult:
     """Stepwise approach-retract curve (issue 5, item 4).
 
     Each point holds zc fixed for ``system.numerics.periods_per_point`` drive periods and
@@ -103,8 +142,13 @@ def approach_retract(system: TappingSystem, zc_start: float, zc_stop: float, zc_
     return CurveResult(**ch, direction=direction, system=system)
 
 
-def ramp(system: TappingSystem, zc_start: float, velocity: float, duration: float,
-         state: NDArray[np.float64] | None = None) -> RampResult:
+def ramp(
+    system: TappingSystem,
+    zc_start: float,
+    velocity: float,
+    duration: float,
+    state: NDArray[np.float64] | None = None,
+) -> RampResult:
     """Continuous piezo ramp: zc(t) = zc_start + v t (v > 0 retracts the sample), one output
     row per drive cycle (boxcar lock-in over that cycle).
 
@@ -113,22 +157,44 @@ def ramp(system: TappingSystem, zc_start: float, velocity: float, duration: floa
     """
     c = system.cantilever
     w = c.angular_drive
-    n_cyc = int(round(duration / c.period))
+    n_cyc = round(duration / c.period) if np.isfinite(duration) else 0
     if not np.isfinite(duration) or n_cyc < 1:
-        raise ValueError(f"duration = {duration!r} s is out of range: at least one period "
-                         f"({c.period:.4g} s)")
+        raise ValueError(
+            f"duration = {duration!r} s is out of range: at least one period ({c.period:.4g} s)"
+        )
     if n_cyc > 50_000_000:
         raise ValueError(f"duration = {duration!r} s is out of range: more than 5e7 cycles")
     st = system.free_state() if state is None else np.array(state, dtype=float)
     args = system.kernel_args()
     out = np.empty((n_cyc, N_OUT))
     rate = velocity / (w * system.free_amplitude)
-    run_segments(st, np.array([zc_start / system.free_amplitude]), rate, n_cyc, 0, 1,
-                 int(system.numerics.steps_per_period), args["law"], args["c"], args["kind"],
-                 args["tau"], args["jj"], args["jg"], args["attract_only"], args["om"],
-                 args["q"], args["fd"], out)
+    run_segments(
+        st,
+        np.array([zc_start / system.free_amplitude]),
+        rate,
+        n_cyc,
+        0,
+        1,
+        int(system.numerics.steps_per_period),
+        args["law"],
+        args["c"],
+        args["kind"],
+        args["tau"],
+        args["jj"],
+        args["jg"],
+        args["attract_only"],
+        args["om"],
+        args["q"],
+        args["fd"],
+        out,
+    )
     ch = _channels(system, out)
     time = out[:, 15] / w
-    return RampResult(**ch, time=time, piezo=ch["zc"] - zc_start,
-                      height_end=out[:, 16] * system.free_amplitude, system=system,
-                      velocity=float(velocity))
+    return RampResult(
+        **ch,
+        time=time,
+        piezo=ch["zc"] - zc_start,
+        height_end=out[:, 16] * system.free_amplitude,
+        system=system,
+        velocity=float(velocity),
+    )

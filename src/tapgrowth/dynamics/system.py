@@ -36,10 +36,12 @@ class TappingSystem:
 
     def __post_init__(self) -> None:
         a = self.free_amplitude
-        if isinstance(a, bool) or not isinstance(a, int | float) or not (
-                math.isfinite(a) and a > 0):
-            raise ValueError(
-                f"free_amplitude = {a!r} m is out of range: allowed (0, +inf) m")
+        if (
+            isinstance(a, bool)
+            or not isinstance(a, int | float)
+            or not (math.isfinite(a) and a > 0)
+        ):
+            raise ValueError(f"free_amplitude = {a!r} m is out of range: allowed (0, +inf) m")
         object.__setattr__(self, "free_amplitude", float(a))
         tau_hat = self.cantilever.angular_drive * self.surface.relaxation_time
         dt_hat = 2 * math.pi / self.numerics.steps_per_period
@@ -48,7 +50,8 @@ class TappingSystem:
                 f"relaxation_time = {self.surface.relaxation_time!r} s is out of range for "
                 f"{self.numerics.steps_per_period} steps per period: allowed "
                 f"[{2.0 * dt_hat / self.cantilever.angular_drive:.3g}, +inf) s "
-                "(two time steps; raise steps_per_period)")
+                "(two time steps; raise steps_per_period)"
+            )
 
     # ---- derived quantities -------------------------------------------------------------
     @property
@@ -61,15 +64,17 @@ class TappingSystem:
         """F_d [N] giving the free amplitude A_f at the drive frequency (Eq. 1)."""
         r = self.frequency_ratio
         q = self.cantilever.quality_factor
-        return (self.cantilever.spring_constant * self.free_amplitude
-                * math.sqrt((1 - r * r) ** 2 + (r / q) ** 2))
+        return (
+            self.cantilever.spring_constant
+            * self.free_amplitude
+            * math.sqrt((1 - r * r) ** 2 + (r / q) ** 2)
+        )
 
     @property
     def free_phase_deg(self) -> float:
         """Phase lag of the free oscillation [deg] (90° at resonance)."""
         c = self.cantilever
-        return float(np.degrees(free_phase(c.angular_drive, c.angular_resonance,
-                                           c.damping_rate)))
+        return float(np.degrees(free_phase(c.angular_drive, c.angular_resonance, c.damping_rate)))
 
     @property
     def force_scale(self) -> float:
@@ -95,8 +100,9 @@ class TappingSystem:
         k = c.spring_constant
         return {
             "law": force_law_code(self.contact.force_law),
-            "c": force_coefficients(self.contact, self.tip, self.free_amplitude,
-                                    self.force_scale, w),
+            "c": force_coefficients(
+                self.contact, self.tip, self.free_amplitude, self.force_scale, w
+            ),
             "kind": SURFACE_KINDS[s.kind],
             "tau": w * s.relaxation_time,
             "jj": k * s.compliance if s.kind != "rigid" else 0.0,
@@ -119,6 +125,10 @@ class TappingSystem:
         out: dict[str, dict[str, Any]] = {}
         for part in (self.cantilever, self.tip, self.contact, self.surface, self.numerics):
             out.update(describe(part))
-        out["free_amplitude"] = {"value": self.free_amplitude, "unit": "m", "symbol": "A_f",
-                                 "doc": "free amplitude at the drive frequency"}
+        out["free_amplitude"] = {
+            "value": self.free_amplitude,
+            "unit": "m",
+            "symbol": "A_f",
+            "doc": "free amplitude at the drive frequency",
+        }
         return out

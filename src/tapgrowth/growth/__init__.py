@@ -278,6 +278,8 @@ def simulate_linear(
 
     The solution is valid while c = P/(2A_f) < 1; for c ≥ 1, β_e ≤ 0 and h grows
     exponentially (the linear avalanche): it is flagged as a collapse where A reaches d_c/2.
+    It ends at the recovery (z back to 0) whatever the duration: beyond it the tip no longer
+    reaches the sample and Eq. 15 does not describe the residence.
     """
     saturate = _check_collapse_option(on_collapse)
     if variant not in ("a9", "eq16"):
@@ -308,12 +310,14 @@ def simulate_linear(
             n = kc
         amp = np.where(np.isfinite(amp), np.maximum(amp, dc / 2), dc / 2)
         phi = np.where(amp <= dc / 2, 1.0, phi)
-    if stop:
-        pos = np.flatnonzero(z[: n + 1] > 0)
-        if pos.size:
-            rec = np.flatnonzero(z[pos[0] : n + 1] <= 0)
-            if rec.size:
-                n = min(n, int(pos[0] + rec[0]))
+    # Eq. A9 describes the growth while the tip reaches the sample (z >= 0, Eq. 15); past the
+    # recovery its drift term -c(beta/beta_e) v_p t would drive h negative: it ends there,
+    # whatever the duration.
+    pos = np.flatnonzero(z[: n + 1] > 0)
+    if pos.size:
+        rec = np.flatnonzero(z[pos[0] : n + 1] <= 0)
+        if rec.size:
+            n = min(n, int(pos[0] + rec[0]))
     sl = slice(0, n + 1)
     opts = {"variant": variant, "on_collapse": on_collapse}
     return _finish(
