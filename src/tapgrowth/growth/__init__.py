@@ -284,7 +284,7 @@ def simulate_linear(
     saturate = _check_collapse_option(on_collapse)
     if variant not in ("a9", "eq16"):
         raise ValueError(f"variant = {variant!r}: must be 'a9' or 'eq16'")
-    n_max, stop = _n_cycles(params)
+    n_max, _ = _n_cycles(params)
     T = params.cantilever.period
     exp, tip, pol = params.experiment, params.tip, params.polymer
     af, vp, dc = exp.free_amplitude, exp.piezo_velocity, tip.cutoff_distance

@@ -137,7 +137,7 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
         raise err(f"unknown key {unknown[0]!r} (allowed: {sorted(_TOP_KEYS)})")
     model = data.get("model")
     if not isinstance(model, str) or not model:
-        raise err("model: missing or not a string (e.g. model = \"kv\")")
+        raise err('model: missing or not a string (e.g. model = "kv")')
     try:
         adapter = get_adapter(model)
     except ValueError as exc:
@@ -171,8 +171,9 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
 
     axes_raw = data.get("axes")
     if not isinstance(axes_raw, dict) or not axes_raw:
-        raise err("axes: missing or empty; give at least one axis, e.g. "
-                  "free_amplitude = [\"8nm\", \"10nm\"]")
+        raise err(
+            'axes: missing or empty; give at least one axis, e.g. free_amplitude = ["8nm", "10nm"]'
+        )
     axes: list[Axis] = []
     for k, v in axes_raw.items():
         key = f"axes.{k}"
@@ -190,8 +191,15 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
         adapter.check_fixed(fixed)
     except ValueError as exc:
         raise err(f"fixed: {exc}") from None
-    return SweepConfig(model=model, options=dict(options), fixed=fixed, axes=tuple(axes),
-                       title=title, text=text, source=source)
+    return SweepConfig(
+        model=model,
+        options=dict(options),
+        fixed=fixed,
+        axes=tuple(axes),
+        title=title,
+        text=text,
+        source=source,
+    )
 
 
 def _suggest(name: str, choices: Mapping[str, str]) -> str:
@@ -218,8 +226,10 @@ def _axis_values(v: Any, unit: str, key: str, err: Any) -> tuple[float, ...]:
     elif isinstance(v, dict):
         values = _range_values(v, unit, key, err)
     else:
-        raise err(f"{key} = {v!r}: an axis is a list or a range table "
-                  "{start, stop, num} / {start, stop, step}; a single value belongs in [fixed]")
+        raise err(
+            f"{key} = {v!r}: an axis is a list or a range table "
+            "{start, stop, num} / {start, stop, step}; a single value belongs in [fixed]"
+        )
     if len(set(values)) != len(values):
         raise err(f"{key}: duplicate values")
     return tuple(values)

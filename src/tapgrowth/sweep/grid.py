@@ -1,7 +1,8 @@
 """The grid of a sweep: the outer product of its axes, points numbered in C order.
 
 >>> from tapgrowth.sweep.config import Axis
->>> g = Grid((Axis("free_amplitude", "m", (8e-9, 1e-8)), Axis("j0_fext", "m", (5e-9, 1.5e-8, 4e-8))))
+>>> a = Axis("free_amplitude", "m", (8e-9, 1e-8))
+>>> g = Grid((a, Axis("j0_fext", "m", (5e-9, 1.5e-8, 4e-8))))
 >>> g.shape, g.size
 ((2, 3), 6)
 >>> g.point(4)
@@ -44,7 +45,7 @@ class Grid(Sequence[dict[str, float]]):
     def __len__(self) -> int:
         return self.size
 
-    def index(self, flat: int) -> tuple[int, ...]:
+    def multi_index(self, flat: int) -> tuple[int, ...]:
         """The multi-index of point ``flat``."""
         if not 0 <= flat < self.size:
             raise IndexError(f"point {flat} is outside a grid of {self.size} points")
@@ -52,7 +53,7 @@ class Grid(Sequence[dict[str, float]]):
 
     def point(self, flat: int) -> dict[str, float]:
         """Parameters of point ``flat`` (fixed values and axis values, SI)."""
-        idx = self.index(flat)
+        idx = self.multi_index(flat)
         out = dict(self.fixed or {})
         out.update({a.name: a.values[i] for a, i in zip(self.axes, idx, strict=True)})
         return out

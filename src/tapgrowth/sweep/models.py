@@ -99,8 +99,9 @@ GROWTH_QUANTITIES: dict[str, QuantitySpec] = {
     "min_amplitude": QuantitySpec("m", "float", "smallest oscillation amplitude reached"),
     "time_of_min": QuantitySpec("s", "float", "time of the minimum amplitude"),
     "initial_growth_rate": QuantitySpec("m/s", "float", "dh/dt at t = 0+"),
-    "slope_10_90": QuantitySpec("m/s", "float",
-                                "mean rate of decrease of the amplitude between 10 and 90 %"),
+    "slope_10_90": QuantitySpec(
+        "m/s", "float", "mean rate of decrease of the amplitude between 10 and 90 %"
+    ),
     "recovery_time": QuantitySpec("s", "float", "time at which the amplitude is back at A_f"),
     "collapsed": QuantitySpec("", "bool", "the amplitude collapsed (A <= d_c/2)"),
     "collapse_time": QuantitySpec("s", "float", "time of the collapse"),
@@ -136,13 +137,15 @@ def _check_growth_options(model: str, options: Mapping[str, Any]) -> None:
     choices = _growth_option_choices()
     for key, value in options.items():
         if key not in allowed:
-            raise ValueError(f"options.{key}: model {model!r} takes no option {key!r}; "
-                             f"it takes {list(allowed)}")
+            raise ValueError(
+                f"options.{key}: model {model!r} takes no option {key!r}; it takes {list(allowed)}"
+            )
         ch = choices.get(key)
         if ch is not None and value not in ch:
             raise ValueError(f"options.{key} = {value!r}: must be one of {list(ch)}")
-        if key == "steps_per_cycle" and (isinstance(value, bool) or not isinstance(value, int)
-                                         or value < 1):
+        if key == "steps_per_cycle" and (
+            isinstance(value, bool) or not isinstance(value, int) or value < 1
+        ):
             raise ValueError(f"options.{key} = {value!r}: must be an integer >= 1")
 
 
@@ -152,13 +155,20 @@ def _check_growth_fixed(params: Mapping[str, float]) -> None:
     GrowthParameters().replace(**params)
 
 
-def run_growth(model: str, params: Mapping[str, float], options: Mapping[str, Any]
-               ) -> dict[str, Any]:
-    """One growth-model point: ``simulate(GrowthParameters().replace(**params), model)``."""
-    from tapgrowth.growth import simulate
+@functools.lru_cache(maxsize=1)
+def _base_parameters() -> Any:
     from tapgrowth.params import GrowthParameters
 
-    p = GrowthParameters().replace(**params) if params else GrowthParameters()
+    return GrowthParameters()
+
+
+def run_growth(
+    model: str, params: Mapping[str, float], options: Mapping[str, Any]
+) -> dict[str, Any]:
+    """One growth-model point: ``simulate(GrowthParameters().replace(**params), model)``."""
+    from tapgrowth.growth import simulate
+
+    p = _base_parameters().replace(**params) if params else _base_parameters()
     s = simulate(p, model, **options).summary
     return {k: getattr(s, k) for k in GROWTH_QUANTITIES}
 
@@ -197,11 +207,10 @@ DYNAMICS_QUANTITIES: dict[str, QuantitySpec] = {
     "min_amplitude": QuantitySpec("m", "float", "smallest first-harmonic amplitude on the curve"),
     "min_amplitude_approach": QuantitySpec("m", "float", "smallest amplitude on the approach"),
     "min_amplitude_retract": QuantitySpec("m", "float", "smallest amplitude on the retract"),
-    "max_hysteresis": QuantitySpec("m", "float",
-                                   "largest |A_retract - A_approach| at the same zc"),
-    "hysteresis_width": QuantitySpec("m", "float",
-                                     "zc range where the branches differ by more than 5 % of "
-                                     "the free amplitude"),
+    "max_hysteresis": QuantitySpec("m", "float", "largest |A_retract - A_approach| at the same zc"),
+    "hysteresis_width": QuantitySpec(
+        "m", "float", "zc range where the branches differ by more than 5 % of the free amplitude"
+    ),
     "max_force": QuantitySpec("N", "float", "largest peak tip-sample force"),
     "max_dissipated_energy": QuantitySpec("J", "float", "largest energy dissipated per cycle"),
     "max_height": QuantitySpec("m", "float", "largest protuberance height"),
@@ -287,19 +296,27 @@ def get_adapter(name: str) -> ModelAdapter:
         if not isinstance(obj, ModelAdapter):
             raise ValueError(f"model = {name!r} is not a tapgrowth.sweep.ModelAdapter")
         return obj
-    raise ValueError(f"model = {name!r}: must be one of {list(ADAPTERS)} "
-                     "or 'module:attribute' of a ModelAdapter")
+    raise ValueError(
+        f"model = {name!r}: must be one of {list(ADAPTERS)} or 'module:attribute' of a ModelAdapter"
+    )
 
 
-def run_point(model: str, options: Mapping[str, Any], params: Mapping[str, float]
-              ) -> dict[str, Any]:
-    """Evaluate one point with the adapter ``model`` (resolved in the calling process)."""
-    adapter = get_adapter(model)
-    out = adapter.run(params, options)
+def evaluate_point(
+    run: RunFunction,
+    quantities: Mapping[str, QuantitySpec],
+    options: Mapping[str, Any],
+    params: Mapping[str, float],
+) -> dict[str, Any]:
+    """Run one point and coerce its quantities to their declared kinds.
+
+    Takes the adapter's ``run`` function rather than its name so that a task pickles to a
+    worker with everything it needs (a worker never consults the registry).
+    """
+    out = run(params, options)
     values: dict[str, Any] = {}
-    for key, spec in adapter.quantities.items():
+    for key, spec in quantities.items():
         if key not in out:
-            raise ValueError(f"model {model!r} returned no quantity {key!r}")
+            raise ValueError(f"the model returned no quantity {key!r}")
         v = out[key]
         if spec.kind == "bool":
             values[key] = bool(v)
