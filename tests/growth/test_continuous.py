@@ -135,3 +135,25 @@ def test_default_duration_stops_at_recovery_or_scan_end():
     # no growth at all: runs to the end of the 20 nm scan
     assert long.time[-1] == pytest.approx(20e-9 / 400e-9, rel=1e-3)
     assert long.summary.recovery_time == 0.0
+
+
+def test_derjaguin_factor_compiled_matches_physics():
+    from tapgrowth.growth.source import derjaguin_scalar
+    from tapgrowth.physics import derjaguin_factor
+
+    for h in (1e-12, 1e-9, 5e-9, 10e-9, 30e-9):
+        assert derjaguin_scalar(h, 10e-9) == pytest.approx(float(derjaguin_factor(h, 10e-9)))
+    assert derjaguin_scalar(0.0, 10e-9) == 1.0
+
+
+def test_derjaguin_option_weakens_growth_and_vanishes_for_small_heights():
+    strong = simulate(P0, "kv")
+    weak = simulate(P0, "kv", derjaguin=True)
+    assert weak.summary.min_amplitude > strong.summary.min_amplitude
+    # the correction at h: the force ratio R_p/(R + R_p) < 1 acts on the source
+    assert weak.options["derjaguin"] is True
+    tiny = P0.replace(j0_fext=1e-13, duration=1e-3)  # h ~ 1e-14 m << R
+    a, b = simulate(tiny, "kv"), simulate(tiny, "kv", derjaguin=True)
+    assert np.allclose(a.height, b.height, rtol=1e-4)
+    m1 = simulate(P0, "map", reading="kelvin-voigt", derjaguin=True)
+    assert m1.summary.min_amplitude == pytest.approx(weak.summary.min_amplitude, rel=0.02)

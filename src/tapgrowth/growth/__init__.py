@@ -29,7 +29,7 @@ from tapgrowth.growth.linear import (
     p_from_j0fext,
 )
 from tapgrowth.growth.result import GrowthResult, GrowthSummary, summarize
-from tapgrowth.growth.source import CONTINUATIONS, STATIC_FORCES, evaluate_source
+from tapgrowth.growth.source import CONTINUATIONS, STATIC_FORCES, evaluate_source, pack_source
 from tapgrowth.params import GrowthParameters
 
 __all__ = [
@@ -66,19 +66,25 @@ class GrowthModel:
     run: Callable[..., GrowthResult]
 
 
-def _common(params: GrowthParameters, static_force: str, continuation: str) -> dict[str, Any]:
+def _common(
+    params: GrowthParameters, static_force: str, continuation: str, derjaguin: bool = False
+) -> dict[str, Any]:
     if static_force not in STATIC_FORCES:
         raise ValueError(f"static_force = {static_force!r}: must be one of {list(STATIC_FORCES)}")
     if continuation not in CONTINUATIONS:
         raise ValueError(f"continuation = {continuation!r}: must be one of {list(CONTINUATIONS)}")
     tip, pol = params.tip, params.polymer
     gain = pol.compliance_for(tip) if static_force == "exact" else pol.j0_fext
+    sp = pack_source(
+        params.experiment.free_amplitude,
+        tip.cutoff_distance,
+        tip.contact_distance,
+        tip.hamaker_constant * tip.tip_radius,
+        gain,
+        tip.tip_radius if derjaguin else 0.0,
+    )
     return {
-        "free_amplitude": params.experiment.free_amplitude,
-        "cutoff": tip.cutoff_distance,
-        "contact": tip.contact_distance,
-        "hamaker_radius": tip.hamaker_constant * tip.tip_radius,
-        "gain": gain,
+        "sp": sp,
         "static_mode": STATIC_FORCES[static_force],
         "continuation": CONTINUATIONS[continuation],
     }
@@ -98,11 +104,8 @@ def _n_cycles(params: GrowthParameters) -> tuple[int, bool]:
 def _initial_rate(params: GrowthParameters, c: dict[str, Any]) -> float:
     _, _, src, _ = evaluate_source(
         0.0,
-        c["free_amplitude"],
-        c["cutoff"],
-        c["contact"],
-        c["hamaker_radius"],
-        c["gain"],
+        0.0,
+        c["sp"],
         c["static_mode"],
         c["continuation"],
     )
@@ -158,12 +161,17 @@ def simulate_map(
     static_force: StaticForce = "rectangular",
     continuation: Continuation = "physical",
     on_collapse: OnCollapse = "stop",
+    derjaguin: bool = False,
 ) -> GrowthResult:
-    """The cycle-by-cycle map of Eqs. 12-14 (see :mod:`tapgrowth.growth.cyclemap`)."""
+    """The cycle-by-cycle map of Eqs. 12-14 (see :mod:`tapgrowth.growth.cyclemap`).
+
+    ``derjaguin=True`` multiplies the force by the sphere-sphere Derjaguin factor of the
+    protuberance's cap (Sec. IV, :func:`tapgrowth.physics.derjaguin_factor` with Φ = 2R).
+    """
     if reading not in READINGS:
         raise ValueError(f"reading = {reading!r}: must be one of {list(READINGS)}")
     saturate = _check_collapse_option(on_collapse)
-    c = _common(params, static_force, continuation)
+    c = _common(params, static_force, continuation, derjaguin)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
     tau = params.polymer.relaxation_time
@@ -172,11 +180,7 @@ def simulate_map(
         T,
         tau,
         params.experiment.piezo_velocity,
-        c["free_amplitude"],
-        c["cutoff"],
-        c["contact"],
-        c["hamaker_radius"],
-        c["gain"],
+        c["sp"],
         c["static_mode"],
         c["continuation"],
         READINGS[reading],
@@ -192,6 +196,7 @@ def simulate_map(
         "static_force": static_force,
         "continuation": continuation,
         "on_collapse": on_collapse,
+        "derjaguin": derjaguin,
     }
     return _finish(
         params,
@@ -215,17 +220,18 @@ def simulate_continuous(
     continuation: Continuation = "physical",
     on_collapse: OnCollapse = "stop",
     steps_per_cycle: int = 0,
+    derjaguin: bool = False,
 ) -> GrowthResult:
     """The Kelvin-Voigt equation with the exact residence time
     (see :mod:`tapgrowth.growth.continuous`).
 
     ``steps_per_cycle``: 0 (default) adaptive steps of T/64 to 8T with per-cycle samples; n ≥ 1
-    fixed steps of T/n.
+    fixed steps of T/n.  ``derjaguin``: as in :func:`simulate_map`.
     """
     if steps_per_cycle < 0:
         raise ValueError(f"steps_per_cycle = {steps_per_cycle!r}: must be ≥ 0 (0: adaptive)")
     saturate = _check_collapse_option(on_collapse)
-    c = _common(params, static_force, continuation)
+    c = _common(params, static_force, continuation, derjaguin)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
     n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
@@ -234,11 +240,7 @@ def simulate_continuous(
         T,
         params.polymer.relaxation_time,
         params.experiment.piezo_velocity,
-        c["free_amplitude"],
-        c["cutoff"],
-        c["contact"],
-        c["hamaker_radius"],
-        c["gain"],
+        c["sp"],
         c["static_mode"],
         c["continuation"],
         stop,
@@ -251,6 +253,7 @@ def simulate_continuous(
         "continuation": continuation,
         "on_collapse": on_collapse,
         "steps_per_cycle": steps_per_cycle,
+        "derjaguin": derjaguin,
     }
     return _finish(
         params,
@@ -340,14 +343,14 @@ MODELS: dict[str, GrowthModel] = {
         "map",
         "cycle-by-cycle map",
         "Eqs. 12-14",
-        ("reading", "static_force", "continuation", "on_collapse"),
+        ("reading", "static_force", "continuation", "on_collapse", "derjaguin"),
         simulate_map,
     ),
     "kv": GrowthModel(
         "kv",
         "continuous Kelvin-Voigt model, exact residence time",
         "Eqs. 9-10 with Eq. 12",
-        ("static_force", "continuation", "on_collapse", "steps_per_cycle"),
+        ("static_force", "continuation", "on_collapse", "steps_per_cycle", "derjaguin"),
         simulate_continuous,
     ),
     "linear": GrowthModel(

@@ -46,17 +46,11 @@ def _rhs(
     t: float,
     tau: float,
     vp: float,
-    free_amplitude: float,
-    cutoff: float,
-    contact: float,
-    hamaker_radius: float,
-    gain: float,
+    sp: np.ndarray,
     static_mode: int,
     continuation: int,
 ) -> float:  # pragma: no cover - compiled
-    _, _, src, _ = evaluate_source(
-        h - vp * t, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
-    )
+    _, _, src, _ = evaluate_source(h - vp * t, h, sp, static_mode, continuation)
     return (src - h) / tau
 
 
@@ -67,11 +61,7 @@ def run_continuous(
     period: float,
     relaxation_time: float,
     piezo_velocity: float,
-    free_amplitude: float,
-    cutoff: float,
-    contact: float,
-    hamaker_radius: float,
-    gain: float,
+    sp: np.ndarray,
     static_mode: int,
     continuation: int,
     stop_at_recovery: bool,
@@ -87,13 +77,13 @@ def run_continuous(
     z = np.zeros(n_cycles + 1)
     amp = np.zeros(n_cycles + 1)
     phi = np.zeros(n_cycles + 1)
-    a0, p0, _, c0 = evaluate_source(
-        0.0, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
-    )
+    a0, p0, _, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
     amp[0] = a0
     phi[0] = p0
     if c0:
         return 0, t, h, z, amp, phi, 0.0, 0
+    free_amplitude = sp[0]
+    cutoff = sp[1]
     tau = relaxation_time
     vp = piezo_velocity
     a_c = 0.0 if static_mode == 1 else 0.5 * cutoff
@@ -107,11 +97,7 @@ def run_continuous(
         tt,
         tau,
         vp,
-        free_amplitude,
-        cutoff,
-        contact,
-        hamaker_radius,
-        gain,
+        sp,
         static_mode,
         continuation,
     )
@@ -150,11 +136,7 @@ def run_continuous(
                 tt + 0.5 * dt,
                 tau,
                 vp,
-                free_amplitude,
-                cutoff,
-                contact,
-                hamaker_radius,
-                gain,
+                sp,
                 static_mode,
                 continuation,
             )
@@ -163,11 +145,7 @@ def run_continuous(
                 tt + 0.5 * dt,
                 tau,
                 vp,
-                free_amplitude,
-                cutoff,
-                contact,
-                hamaker_radius,
-                gain,
+                sp,
                 static_mode,
                 continuation,
             )
@@ -176,11 +154,7 @@ def run_continuous(
                 tt + dt,
                 tau,
                 vp,
-                free_amplitude,
-                cutoff,
-                contact,
-                hamaker_radius,
-                gain,
+                sp,
                 static_mode,
                 continuation,
             )
@@ -204,11 +178,7 @@ def run_continuous(
                 tt,
                 tau,
                 vp,
-                free_amplitude,
-                cutoff,
-                contact,
-                hamaker_radius,
-                gain,
+                sp,
                 static_mode,
                 continuation,
             )
@@ -235,9 +205,7 @@ def run_continuous(
                 hk = h00 * h_start + h10 * dt * f_start + h01 * hh + h11 * dt * f0
                 tk = t_start + i * period
             zk = hk - vp * tk
-            a, p, _, col = evaluate_source(
-                zk, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
-            )
+            a, p, _, col = evaluate_source(zk, hk, sp, static_mode, continuation)
             t[kk] = tk
             h[kk] = hk
             z[kk] = zk

@@ -41,11 +41,7 @@ def run_map(
     period: float,
     relaxation_time: float,
     piezo_velocity: float,
-    free_amplitude: float,
-    cutoff: float,
-    contact: float,
-    hamaker_radius: float,
-    gain: float,
+    sp: np.ndarray,
     static_mode: int,
     continuation: int,
     reading: int,
@@ -63,15 +59,13 @@ def run_map(
     phi = np.empty(n_cycles + 1)
     h[0] = 0.0
     z[0] = 0.0
-    a0, p0, src, c0 = evaluate_source(
-        0.0, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
-    )
+    a0, p0, src, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
     amp[0] = a0
     phi[0] = p0
     ratio = period / relaxation_time
     decay = -math.expm1(-ratio)  # 1 − exp(−T/τN)
     step = piezo_velocity * period
-    tiny = 1e-20 * free_amplitude
+    tiny = 1e-20 * sp[0]
     collapse_cycle = -1
     if c0:
         return 0, h, z, amp, phi, 0
@@ -92,9 +86,7 @@ def run_map(
         zk = hk - k * step
         h[k] = hk
         z[k] = zk
-        a, ph, src, col = evaluate_source(
-            zk, free_amplitude, cutoff, contact, hamaker_radius, gain, static_mode, continuation
-        )
+        a, ph, src, col = evaluate_source(zk, hk, sp, static_mode, continuation)
         amp[k] = a
         phi[k] = ph
         if col and collapse_cycle < 0:

@@ -25,34 +25,54 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from tapgrowth.physics.forces import cycle_average_force_scalar
 from tapgrowth.physics.residence import residence_fraction_scalar
 
-__all__ = ["CONTINUATIONS", "STATIC_FORCES", "evaluate_source"]
+__all__ = ["CONTINUATIONS", "STATIC_FORCES", "derjaguin_scalar", "evaluate_source", "pack_source"]
 
 STATIC_FORCES = {"rectangular": 0, "exact": 1, "linearized": 2}
 CONTINUATIONS = {"physical": 0, "printed": 1}
 
 
+# Layout of the packed source parameters ``sp`` (float64 array, SI):
+SP_FREE_AMPLITUDE, SP_CUTOFF, SP_CONTACT, SP_HAMAKER_RADIUS, SP_GAIN, SP_DERJAGUIN_RADIUS = range(6)
+
+
+@numba.njit(cache=True)
+def derjaguin_scalar(height: float, tip_radius: float) -> float:
+    """Sphere-sphere / sphere-plane force ratio R_p/(R + R_p) for a protuberance of height h
+    under a tip of radius R, the cap of base Φ = 2R having R_p = (R² + h²)/(2h) (Sec. IV; the
+    compiled twin of :func:`tapgrowth.physics.derjaguin_factor`).  1 for h ≤ 0 or R = 0."""
+    if tip_radius <= 0.0 or height <= 0.0:
+        return 1.0
+    rp = (tip_radius * tip_radius + height * height) / (2.0 * height)
+    return rp / (tip_radius + rp)
+
+
 @numba.njit(cache=True)
 def evaluate_source(
     z: float,
-    free_amplitude: float,
-    cutoff: float,
-    contact: float,
-    hamaker_radius: float,
-    gain: float,
+    h: float,
+    sp: np.ndarray,
     static_mode: int,
     continuation: int,
 ) -> tuple[float, float, float, bool]:
-    """Return ``(amplitude, residence_fraction, source_height, collapsed)`` at sample top z.
+    """Return ``(amplitude, residence_fraction, source_height, collapsed)`` at sample top z
+    and protuberance height h.
 
-    ``gain`` is J0·F_ext [m] for the rectangular/linearized force and J0 [m/N] for the exact
-    one; ``hamaker_radius`` is H·R [J·m].  Past the collapse the residence is 1 (τ_res = T) and
-    the amplitude is clamped at its collapse value, so that a caller that goes on
-    (``on_collapse="saturate"``) gets finite numbers.
+    ``sp`` packs (A_f, d_c, a_0, H·R, gain, R_Derjaguin): ``gain`` is J0·F_ext [m] for the
+    rectangular/linearized force and J0 [m/N] for the exact one; a positive Derjaguin radius
+    multiplies the force by :func:`derjaguin_scalar` (h, R).  Past the collapse the residence is
+    1 (τ_res = T) and the amplitude is clamped at its collapse value, so that a caller that goes
+    on (``on_collapse="saturate"``) gets finite numbers.
     """
+    free_amplitude = sp[0]
+    cutoff = sp[1]
+    gain = sp[4]
+    if sp[5] > 0.0:
+        gain = gain * derjaguin_scalar(h, sp[5])
     if continuation == 0 and z < 0.0:
         amp = free_amplitude
         gap = -z
@@ -65,7 +85,7 @@ def evaluate_source(
             collapsed = True
             amp = 0.0
         phi = residence_fraction_scalar(amp, cutoff, gap) if amp > 0.0 else 1.0
-        favg = cycle_average_force_scalar(amp, hamaker_radius, 1.0, contact, gap)
+        favg = cycle_average_force_scalar(amp, sp[3], 1.0, sp[2], gap)
         return amp, phi, gain * favg, collapsed
     if gap == 0.0 and cutoff >= 2.0 * amp:
         collapsed = True
@@ -79,3 +99,17 @@ def evaluate_source(
     else:
         phi = residence_fraction_scalar(amp, cutoff, gap)
     return amp, phi, gain * phi, collapsed
+
+
+def pack_source(
+    free_amplitude: float,
+    cutoff: float,
+    contact: float,
+    hamaker_radius: float,
+    gain: float,
+    derjaguin_radius: float = 0.0,
+) -> np.ndarray:
+    """The ``sp`` array of :func:`evaluate_source` (SI values)."""
+    return np.array(
+        [free_amplitude, cutoff, contact, hamaker_radius, gain, derjaguin_radius], dtype=np.float64
+    )

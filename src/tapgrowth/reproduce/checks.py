@@ -382,6 +382,28 @@ def general_checks() -> list[Check]:
         rounds_to(1.0, dj0, 2),
         "flat sample: Eq. 4",
     )
+    # 'including this effect does not make, however, any marked changes in the results'
+    from tapgrowth.growth import simulate
+
+    base = GrowthParameters()
+    plain = simulate(base, "kv").summary.min_amplitude
+    dj_run = simulate(base, "kv", derjaguin=True).summary.min_amplitude
+    drop_plain = base.experiment.free_amplitude - plain
+    drop_dj = base.experiment.free_amplitude - dj_run
+    change = (drop_dj / drop_plain - 1.0) * 100.0
+    add(
+        "secIV-derjaguin-growth",
+        "change of the amplitude drop A_f − A_min with the Derjaguin correction "
+        "(Fig. 7 set, A_f = 10 nm, continuous model)",
+        "no marked change",
+        change,
+        "%",
+        "Sec. IV",
+        abs(change) < 10.0,
+        f"A_min {plain * 1e9:.2f} nm without, {dj_run * 1e9:.2f} nm with the sphere-sphere factor "
+        "R_p/(R + R_p) of a cap of base 2R: h/R is not small "
+        "(h ≈ 5 nm, R = 10 nm); criterion |change| < 10 %",
+    )
     for af_nm, z_nm, pct in ((32.0, 2.7, 8.4), (44.0, 1.3, 3.0)):
         rel = z_nm / af_nm * 100.0
         add(
