@@ -1,0 +1,250 @@
+"""Asylum Research / Igor ``.ibw`` force curves through the ``igor2`` extra.
+
+The amplitude curve is written by ``make_ibw.py`` (igor2 has no writer), so the values it
+holds are known independently of the reader; the contact-mode curve is a real Asylum file
+(from afmformats' tests) with no amplitude channel.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("igor2", reason="igor2 not installed (extra: pip install 'tapgrowth[igor]')")
+
+from click.testing import CliRunner
+from igor2 import binarywave
+from make_ibw import (
+    AMPLITUDE_CURVE,
+    amplitude_curve,
+    amplitude_curve_note,
+    write_amplitude_curve,
+    write_ibw,
+)
+
+from tapgrowth.cli import main
+from tapgrowth.errors import DataError, MissingExtraError
+from tapgrowth.io import detect_format, load
+from tapgrowth.io.igor import read_ibw, read_ibw_note
+
+DATA = Path(__file__).parents[1] / "data"
+AMP_FILE = DATA / "asylum_amplitude_curve_small.ibw"
+CONTACT_FILE = DATA / "fmt-igor-fd_SiN_FD_plot.ibw"
+C = AMPLITUDE_CURVE
+NA, NR = C["n_approach"], C["n_retract"]
+
+
+def test_fixture_is_what_the_generator_writes_and_igor2_reads_it(tmp_path):
+    out = tmp_path / "a.ibw"
+    ch = write_amplitude_curve(out)
+    assert out.read_bytes() == AMP_FILE.read_bytes()
+    w = binarywave.load(str(AMP_FILE))
+    assert w["version"] == 5
+    wave = w["wave"]
+    assert wave["wData"].shape == (NA + NR, 4)
+    assert [b.decode() for b in wave["labels"][1]] == ["", "ZSnsr", "Amp", "Phase", "Defl"]
+    for k, name in enumerate(ch):
+        np.testing.assert_array_equal(wave["wData"][:, k], ch[name])
+    assert b"Indexes: 0,39,79" in wave["note"]
+
+
+def test_amplitude_curve_channels_and_segments():
+    assert detect_format(AMP_FILE) == "igor"
+    cs = load(AMP_FILE)
+    assert cs.format == "igor" and len(cs) == 1
+    c = cs[0]
+    assert c.label == "AmpCurve0001"
+    assert [s.kind for s in c.segments] == ["approach", "retract"]
+    app, ret = c.segments
+    assert (app.n_points, ret.n_points) == (NA, NR)
+    ch = amplitude_curve()
+    rows_a, rows_r = slice(0, NA), slice(NA, NA + NR)
+    # piezo: ZSnsr as stored (float32), monotonic, so not refitted
+    np.testing.assert_array_equal(app.piezo, ch["ZSnsr"][rows_a].astype(np.float64))
+    np.testing.assert_array_equal(ret.piezo, ch["ZSnsr"][rows_r].astype(np.float64))
+    assert app.piezo[-1] == pytest.approx(39e-9) and ret.piezo[-1] == pytest.approx(0.0)
+    assert "tapgrowth.piezo" not in c.metadata.header
+    # amplitude: V x AmpInvOLS
+    assert c.amplitude_unit == "m"
+    np.testing.assert_allclose(
+        ret.amplitude, ch["Amp"][rows_r].astype(np.float64) * C["AmpInvOLS"], rtol=1e-12
+    )
+    assert app.amplitude[0] == pytest.approx(20e-9) and app.amplitude[-1] == pytest.approx(
+        0.91 * 20e-9, rel=1e-6
+    )
+    # phase deg -> rad, deflection in m, time from the row scaling (1 ms/point)
+    np.testing.assert_allclose(
+        app.phase, np.deg2rad(ch["Phase"][rows_a].astype(np.float64)), rtol=1e-12
+    )
+    assert app.phase[0] == pytest.approx(np.deg2rad(-90.0))
+    np.testing.assert_array_equal(ret.deflection, ch["Defl"][rows_r].astype(np.float64))
+    assert app.deflection_unit == "m"
+    np.testing.assert_allclose(ret.time, np.arange(NR) * C["dt"])
+    assert ret.velocity() == pytest.approx(C["z_step"] / C["dt"], rel=1e-6)
+
+
+def test_amplitude_curve_metadata_and_calibration():
+    md = load(AMP_FILE)[0].metadata
+    assert md.format == "igor" and md.source == str(AMP_FILE)
+    assert md.spring_constant == C["SpringConstant"]
+    assert md.resonance_frequency == C["DriveFrequency"]
+    assert md.quality_factor == C["ThermalQ"]
+    assert md.piezo_velocity == C["RetractVelocity"]
+    assert md.sensitivity == C["AmpInvOLS"]
+    assert md.free_amplitude == pytest.approx(C["free_amplitude_V"] * C["AmpInvOLS"])
+    assert md.calibration == ("x 20 nm/V (AmpInvOLS from the wave note)",)
+    assert md.header["Indexes"] == "0,39,79" and md.header["ImagingMode"] == "AC Mode"
+
+
+def test_user_sensitivity_replaces_amp_invols():
+    c = load(AMP_FILE, sensitivity=10e-9)[0]
+    assert c.metadata.sensitivity == 10e-9
+    assert c.metadata.calibration == ("x 10 nm/V",)
+    assert c.retract.amplitude[-1] == pytest.approx(10e-9)
+    v = read_ibw(AMP_FILE, apply_amp_invols=False)[0]
+    assert v.amplitude_unit == "V" and v.metadata.free_amplitude == 1.0
+    inv = load(AMP_FILE, invert=True)[0]
+    assert inv.retract.amplitude[-1] == pytest.approx(-20e-9)
+    assert inv.metadata.calibration[-1] == "sign inverted"
+
+
+def test_amplitude_already_in_metres(tmp_path):
+    ch = amplitude_curve()
+    data = np.stack(list(ch.values()), axis=1)
+    data[:, 1] *= np.float32(C["AmpInvOLS"])
+    f = tmp_path / "m.ibw"
+    write_ibw(f, data, labels=list(ch), note=amplitude_curve_note())
+    c = read_ibw(f)[0]
+    assert c.amplitude_unit == "m" and c.metadata.calibration == ()
+    np.testing.assert_array_equal(c.retract.amplitude, data[NA:, 1].astype(np.float64))
+    assert c.segments[0].time is None  # no row unit: no time
+
+
+def test_no_amp_invols_keeps_volts(tmp_path):
+    note = amplitude_curve_note()
+    del note["AmpInvOLS"]
+    f = tmp_path / "v.ibw"
+    write_amplitude_curve(f, note=note)
+    c = load(f)[0]
+    assert c.amplitude_unit == "V" and c.metadata.sensitivity is None
+    assert c.metadata.free_amplitude == 1.0
+    assert load(f, sensitivity=20e-9)[0].retract.amplitude[-1] == pytest.approx(20e-9)
+
+
+def test_noisy_sensor_is_fitted_in_auto_mode(tmp_path):
+    ch = amplitude_curve()
+    rng = np.random.default_rng(1)
+    ch["ZSnsr"] = (ch["ZSnsr"] + rng.normal(0, 0.8e-9, ch["ZSnsr"].size)).astype(np.float32)
+    f = tmp_path / "noisy.ibw"
+    write_ibw(f, np.stack(list(ch.values()), axis=1), labels=list(ch), note=amplitude_curve_note())
+    c = read_ibw(f)[0]
+    assert "straight-line fit of ZSnsr" in c.metadata.header["tapgrowth.piezo"]
+    ret = c.retract
+    assert np.all(np.diff(ret.piezo) < 0)
+    assert ret.piezo[0] - ret.piezo[-1] == pytest.approx(39e-9, abs=1.5e-9)
+    with pytest.raises(DataError, match=r"noisy\.ibw.*not monotonic"):
+        read_ibw(f, piezo="sensor")
+
+
+def test_no_direction_uses_the_sign_of_the_ramp(tmp_path):
+    note = amplitude_curve_note()
+    del note["Direction"]
+    f = tmp_path / "nodir.ibw"
+    write_amplitude_curve(f, note=note)
+    assert [s.kind for s in read_ibw(f)[0].segments] == ["approach", "retract"]
+
+
+def test_real_contact_mode_file_has_no_amplitude():
+    # afmformats' fmt-igor-fd_SiN_FD_plot.ibw: contact-mode force curve, Raw/Defl/ZSnsr
+    note = read_ibw_note(CONTACT_FILE)
+    assert note["SpringConstant"] == "1.1841" and note["InvOLS"] == "4.499e-08"
+    assert note["Indexes"] == "0,1008,2015" and note["Time"] == "10:47:31"
+    assert detect_format(CONTACT_FILE) == "igor"
+    with pytest.raises(DataError) as err:
+        load(CONTACT_FILE)
+    msg = str(err.value)
+    assert msg == f"{CONTACT_FILE}: no amplitude channel; channels found: Raw, Defl, ZSnsr"
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda f: f.write_bytes(b""), "empty file"),
+        (lambda f: f.write_bytes(AMP_FILE.read_bytes()[:1000]), "truncated file"),
+        (lambda f: f.write_bytes(AMP_FILE.read_bytes()[:-5]), "truncated file"),
+        (lambda f: f.write_bytes(b"\x17\x2a" + bytes(300)), "not an Igor binary wave"),
+        (lambda f: write_ibw(f, np.arange(50.0)), r"1-D wave .*not a force curve"),
+        (lambda f: write_ibw(f, np.ones((20, 3))), "no channel labels"),
+        (
+            lambda f: write_ibw(f, np.ones((20, 2)), labels=["ZSnsr", "Defl"], note={"a": 1}),
+            "no amplitude channel; channels found: ZSnsr, Defl",
+        ),
+        (
+            lambda f: write_ibw(f, np.ones((20, 2)), labels=["Amp", "Defl"]),
+            "no piezo channel",
+        ),
+        (
+            lambda f: write_ibw(f, np.ones((20, 2)) * 1e-9, labels=["Amp", "ZSnsr"], note={"x": 1}),
+            "no 'Indexes'",
+        ),
+        (
+            lambda f: write_amplitude_curve(
+                f, note={**amplitude_curve_note(), "Indexes": " 0,39,120"}
+            ),
+            "truncated file: the note's Indexes reach row 120 but the wave has 80 rows",
+        ),
+    ],
+    ids=[
+        "empty",
+        "cut-data",
+        "cut-labels",
+        "garbage",
+        "1d",
+        "no-labels",
+        "no-amp",
+        "no-piezo",
+        "no-indexes",
+        "indexes-beyond",
+    ],
+)
+def test_bad_files(tmp_path, make, match):
+    f = tmp_path / "bad.ibw"
+    make(f)
+    with pytest.raises(DataError, match=match) as err:
+        read_ibw(f)
+    assert str(err.value).startswith(f"{f}: ") and "\n" not in str(err.value)
+
+
+def test_missing_igor2_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "igor2", None)
+    with pytest.raises(MissingExtraError, match=r"tapgrowth\[igor\]"):
+        read_ibw(AMP_FILE)
+
+
+def test_cli_inspect_json():
+    res = CliRunner().invoke(main, ["inspect", str(AMP_FILE), "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.output)
+    assert d["format"] == "igor" and d["n_curves"] == 1
+    c = d["curves"][0]
+    assert [s["kind"] for s in c["segments"]] == ["approach", "retract"]
+    assert c["segments"][1]["n_points"] == NR
+    assert c["segments"][1]["channels"] == {
+        "piezo": "m",
+        "amplitude": "m",
+        "time": "s",
+        "phase": "rad",
+        "deflection": "m",
+    }
+    assert c["metadata"]["spring_constant"] == C["SpringConstant"]
+    assert c["metadata"]["calibration"] == ["x 20 nm/V (AmpInvOLS from the wave note)"]
+
+
+def test_cli_inspect_no_amplitude_exits_2():
+    res = CliRunner().invoke(main, ["inspect", str(CONTACT_FILE)])
+    assert res.exit_code == 2
+    assert "no amplitude channel; channels found: Raw, Defl, ZSnsr" in res.output
