@@ -11,7 +11,9 @@ piezo travel since the start of the retraction and A the amplitude:
    (:func:`~tapgrowth.analysis.curves.estimate_noise`), floored at the quantisation step/√12;
    where 10 points or more precede the onset, the larger of that and the noise found there.
 2. Structure on a running median of 5 points: the global minimum of A (``i_min``) and the
-   highest level before it (``A_ref``, at ``i_peak``).  The drop is ``A_ref − A_min``.
+   highest level before it (``A_ref``, at ``i_peak``; not the first two points, where
+   the running median repeats the first sample, unless they stand 3 σ above the rest).
+   The drop is ``A_ref − A_min``.
 3. **No growth event** when the drop is below ``min_drop_sigma`` σ (8) or below
    ``min_drop_fraction`` (1 %) of ``A_ref``, or when the amplitude before the drop is not above
    the noise (the tip already at zero amplitude).
@@ -251,6 +253,12 @@ def segment_growth_rate(
     ys = _running_median(y)
     i_min = int(np.argmin(ys))
     i_peak = int(np.argmax(ys[: i_min + 1]))
+    if i_peak < 2 and i_min > 6:
+        # the running median is hardly a median at the edge (mode "nearest" repeats y[0]):
+        # a noise spike there must not set the reference level (a false onset follows)
+        i_alt = 2 + int(np.argmax(ys[2 : i_min + 1]))
+        if ys[i_peak] - ys[i_alt] < 3.0 * sigma:
+            i_peak = i_alt
     a_ref = float(ys[i_peak])
     a_min = float(ys[i_min])
     drop = a_ref - a_min

@@ -6,14 +6,16 @@ reproduction, and in the docs.  Deterministic for a given ``seed``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.analysis.curves import Curve, CurveMetadata, Segment
 
-__all__ = ["curve_from_function", "curve_from_result"]
+__all__ = ["SyntheticMap", "curve_from_function", "curve_from_result", "synthetic_force_volume"]
 
 
 def _curve(
@@ -127,4 +129,159 @@ def curve_from_function(
         label,
         lead,
         "synthetic:function",
+    )
+
+
+# ---------------------------------------------------------------- force-volume maps
+
+
+@dataclass(frozen=True)
+class SyntheticMap:
+    """A synthetic force-volume map with its known truth (SI units).
+
+    Attributes
+    ----------
+    amplitude : ndarray (ny, nx, n_samples)
+        Retract amplitude of every pixel [m], noise included (NaN where a pixel was spoiled).
+    piezo : ndarray (n_samples,)
+        Piezo displacement, shared by all pixels [m] (decreasing: the sample retracts).
+    time : ndarray (n_samples,)
+        Acquisition time from the start of the retract [s].
+    free_amplitude : float
+        A_f of every pixel [m].
+    piezo_velocity : float
+        v_p [m/s].
+    model : str
+        Model that made the curves (a name of :data:`tapgrowth.analysis.fitting.MODELS`).
+    truth : dict of ndarray (ny, nx)
+        True parameters per pixel: the model's (:data:`~tapgrowth.analysis.fitting.PARAMETERS`
+        [SI]) and the physical ``j0_fext`` [m], ``relaxation_time`` [s],
+        ``cutoff_distance`` [m].
+    flat : ndarray of bool (ny, nx)
+        Pixels with no growth event (amplitude A_f + noise throughout).
+    spoiled : ndarray of bool (ny, nx)
+        Pixels with NaN samples (a bad record).
+    onset_time : float
+        Start of the growth on the retract [s].
+    noise : float
+        Standard deviation of the added white noise [m].
+    """
+
+    amplitude: NDArray[np.float64]
+    piezo: NDArray[np.float64]
+    time: NDArray[np.float64]
+    free_amplitude: float
+    piezo_velocity: float
+    model: str
+    truth: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    flat: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), bool))
+    spoiled: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), bool))
+    onset_time: float = 0.0
+    noise: float = 0.0
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ny, nx)."""
+        return (int(self.amplitude.shape[0]), int(self.amplitude.shape[1]))
+
+    def arrays(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`tapgrowth.io.forcevolume.write_force_volume`."""
+        return {
+            "amplitude": self.amplitude,
+            "piezo": self.piezo,
+            "time": self.time,
+            "segment": np.full(self.piezo.size, "retract"),
+            "free_amplitude": self.free_amplitude,
+            "piezo_velocity": self.piezo_velocity,
+            "title": f"synthetic {self.model} force-volume map",
+        }
+
+
+def _ramp(value: float | tuple[float, float], n: int) -> NDArray[np.float64]:
+    if isinstance(value, tuple):
+        lo, hi = value
+        return np.linspace(float(lo), float(hi), n) if n > 1 else np.array([float(lo)])
+    return np.full(n, float(value))
+
+
+def synthetic_force_volume(
+    ny: int,
+    nx: int,
+    *,
+    model: str = "a11",
+    j0_fext: float | tuple[float, float] = (10e-9, 20e-9),
+    relaxation_time: float | tuple[float, float] = 143e-6,
+    cutoff_distance: float = 3e-9,
+    alpha: float = 0.6,
+    free_amplitude: float = 36e-9,
+    piezo_velocity: float = 400e-9,
+    n_samples: int = 400,
+    duration: float = 0.02,
+    lead: int = 30,
+    noise: float = 0.05e-9,
+    seed: int = 0,
+    flat: Iterable[tuple[int, int]] = (),
+    spoiled: Iterable[tuple[int, int]] = (),
+) -> SyntheticMap:
+    """A map of retract curves whose J0·F_ext varies along x and τN along y, with noise.
+
+    ``j0_fext`` [m] and ``relaxation_time`` [s]: a value for every pixel, or ``(first,
+    last)`` varied linearly along x (J0·F_ext) or along y (τN).  For ``a11``/``a9`` the curve
+    is z = A_f − A of that equation with p = (J0·F_ext/π)√(2 d_c) and β = 1/τN; for
+    ``kv``/``map`` the core's nonlinear model (slower).  The growth starts after ``lead``
+    samples at A_f; the amplitude is clipped at A_f (z ≥ 0).  ``flat`` pixels have no growth
+    event, ``spoiled`` pixels NaN in ten samples.  Deterministic for a given ``seed``.
+    """
+    from tapgrowth.analysis.fitting import MODELS, model_z
+
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {MODELS}")
+    if ny < 1 or nx < 1 or n_samples < 16:
+        raise ValueError(f"map {ny} × {nx} × {n_samples}: need ≥ 1 pixel and ≥ 16 samples")
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, duration, n_samples)
+    t_on = float(t[lead]) if 0 <= lead < n_samples else 0.0
+    piezo = -piezo_velocity * t
+    jx = _ramp(j0_fext, nx)
+    tau_y = _ramp(relaxation_time, ny)
+    j0 = np.broadcast_to(jx[None, :], (ny, nx)).copy()
+    tau = np.broadcast_to(tau_y[:, None], (ny, nx)).copy()
+    truth: dict[str, NDArray[np.float64]] = {
+        "j0_fext": j0,
+        "relaxation_time": tau,
+        "cutoff_distance": np.full((ny, nx), float(cutoff_distance)),
+    }
+    if model in ("a11", "a9"):
+        truth["p"] = j0 / np.pi * np.sqrt(2.0 * cutoff_distance)
+        truth["beta"] = 1.0 / tau
+    truth["alpha"] = np.full((ny, nx), float(alpha))
+    amp = np.empty((ny, nx, n_samples))
+    tt = np.maximum(t - t_on, 0.0)
+    for iy in range(ny):
+        for ix in range(nx):
+            values = {k: float(v[iy, ix]) for k, v in truth.items()}
+            z = model_z(model, tt, values, free_amplitude, piezo_velocity)
+            z = np.where(t >= t_on, np.maximum(z, 0.0), 0.0)
+            amp[iy, ix] = free_amplitude - z
+    flat_mask = np.zeros((ny, nx), bool)
+    for iy, ix in flat:
+        flat_mask[iy, ix] = True
+        amp[iy, ix] = free_amplitude
+    amp += noise * rng.standard_normal(amp.shape)
+    spoiled_mask = np.zeros((ny, nx), bool)
+    for iy, ix in spoiled:
+        spoiled_mask[iy, ix] = True
+        amp[iy, ix, n_samples // 3 : n_samples // 3 + 10] = np.nan
+    return SyntheticMap(
+        amplitude=amp,
+        piezo=piezo,
+        time=t,
+        free_amplitude=float(free_amplitude),
+        piezo_velocity=float(piezo_velocity),
+        model=model,
+        truth=truth,
+        flat=flat_mask,
+        spoiled=spoiled_mask,
+        onset_time=t_on,
+        noise=float(noise),
     )

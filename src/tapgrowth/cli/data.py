@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
 import click
+import numpy as np
 
 from tapgrowth.cli.common import Quantity, clean_errors, dump_json
+from tapgrowth.cli.sweep import executor_options
 from tapgrowth.errors import DataError
 
 __all__ = ["fit", "inspect", "rates"]
 
+#: a batch of more curves than this prints a summary line instead of one line per curve
+_MAX_LINES = 100
 _SENS_HELP = "amplitude sensitivity (e.g. 12nm/V) to calibrate an amplitude recorded in V"
 
 
@@ -70,6 +75,54 @@ def _inspect_dict(cs: Any) -> dict[str, Any]:
     return {"file": cs.source, "format": cs.format, "n_curves": len(cs), "curves": curves}
 
 
+def _inspect_force_volume(
+    file: str, sensitivity: float | None, invert: bool | None, as_json: bool
+) -> None:
+    """``inspect`` of a force-volume map: dims, channels and units, segments, metadata."""
+    from tapgrowth.io.forcevolume import load_force_volume
+
+    with load_force_volume(file, sensitivity=sensitivity, invert=invert) as fv:
+        d = fv.describe()
+        first = fv.curve(0, 0)
+    d["amplitude_range_first_pixel"] = [
+        float(np.nanmin(first.retract.amplitude)),
+        float(np.nanmax(first.retract.amplitude)),
+    ]
+    if as_json:
+        click.echo(dump_json(d))
+        return
+    ny, nx = d["shape"]
+    click.echo(
+        f"{d['file']}: force-volume map, {ny} × {nx} pixels = {d['n_curves']} curve(s), "
+        f"{d['n_samples']} samples each"
+    )
+    click.echo("  dims: " + ", ".join(f"{k} = {v}" for k, v in d["dims"].items()))
+    click.echo(
+        "  channels: "
+        + ", ".join(f"{k} [{u}]" for k, u in d["channels"].items())
+        + f" (amplitude in {d['amplitude_unit']} after scaling to SI)"
+    )
+    click.echo(
+        "  segments: "
+        + ", ".join(f"{s['kind']} (samples {s['start']}–{s['stop'] - 1})" for s in d["segments"])
+    )
+    md = d["metadata"]
+    for key, unit in (
+        ("free_amplitude", "m" if d["amplitude_unit"] == "m" else "V"),
+        ("piezo_velocity", "m/s"),
+        ("spring_constant", "N/m"),
+        ("resonance_frequency", "Hz"),
+        ("quality_factor", ""),
+        ("sensitivity", "m/V"),
+    ):
+        if md.get(key) is not None:
+            click.echo(f"  {key}: {_fmt(md[key], unit)}")
+    if d["free_amplitude_per_pixel"]:
+        click.echo("  free_amplitude: per pixel (variable free_amplitude)")
+    if "title" in d["attrs"]:
+        click.echo(f"  title: {d['attrs']['title']}")
+
+
 @click.command("inspect")
 @click.argument("file", type=click.Path(dir_okay=True))
 @click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
@@ -78,6 +131,11 @@ def _inspect_dict(cs: Any) -> dict[str, Any]:
 @clean_errors
 def inspect(file: str, sensitivity: float | None, invert: bool | None, as_json: bool) -> None:
     """Show the curves, segments, channels (units, points) and metadata of FILE."""
+    from tapgrowth.io import detect_format
+
+    if Path(file).exists() and detect_format(file) == "forcevolume":
+        _inspect_force_volume(file, sensitivity, invert, as_json)
+        return
     cs = _load(file, sensitivity, invert)
     d = _inspect_dict(cs)
     if as_json:
@@ -111,6 +169,144 @@ def inspect(file: str, sensitivity: float | None, invert: bool | None, as_json: 
             )
 
 
+def _batch_options(f: Any) -> Any:
+    """Options shared by the batch commands (after ``executor_options``)."""
+    f = click.option(
+        "--progress/--no-progress",
+        default=None,
+        help="progress bar on stderr (default: for batches of more than 50 curves)",
+    )(f)
+    f = click.option("--overwrite", is_flag=True, help="discard a --store made by another batch")(f)
+    f = click.option(
+        "--store",
+        "store",
+        type=click.Path(file_okay=False),
+        default=None,
+        help="keep finished curves in this directory; the same command run again after an "
+        "interruption computes only the missing ones",
+    )(f)
+    f = click.option(
+        "--chunk-size",
+        type=click.IntRange(min=1),
+        default=None,
+        help="curves per task (default: about 16 tasks per worker, at most 64 curves)",
+    )(f)
+    return executor_options(f)
+
+
+def _run_batch(
+    plan: Any,
+    kind: str,
+    options: dict[str, Any],
+    *,
+    workers: int | None,
+    scheduler: str | None,
+    use_dask: bool,
+    chunk_size: int | None,
+    store: str | None,
+    overwrite: bool,
+    progress: bool | None,
+) -> list[dict[str, Any]]:
+    """Rows of the batch through the executor the options ask for; failures on stderr."""
+    from tapgrowth.analysis.batch import failure_summary, run_batch
+    from tapgrowth.cli.sweep import ProgressBar
+    from tapgrowth.sweep.execute import make_executor
+
+    n = len(plan)
+    bar = ProgressBar(n > 50 if progress is None else progress, desc=kind, unit="curve")
+    executor = make_executor(workers, scheduler, use_dask)
+    try:
+        try:
+            rows = run_batch(
+                plan,
+                kind,
+                options,
+                executor=executor,
+                chunk_size=chunk_size,
+                progress=bar,
+                store=store,
+                overwrite=overwrite,
+            )
+        finally:
+            bar.close()
+            executor.close()
+    except KeyboardInterrupt:
+        if store is not None:
+            click.echo(
+                f"interrupted: finished curves are kept in {store}; run the same command "
+                "again to resume",
+                err=True,
+            )
+        sys.exit(130)
+    for line in failure_summary(rows):
+        click.echo(line, err=True)
+    return rows
+
+
+def _all_failed(rows: list[dict[str, Any]], what: str) -> None:
+    """Exit 2 (nothing written) when no curve of the batch could be analysed."""
+    if rows and all(r["status"] == "failed" for r in rows):
+        n = len(rows)
+        raise DataError(
+            f"no curve could be {what} ({n} curve{'s' if n != 1 else ''} failed; "
+            f"first: {rows[0]['reason']})"
+        )
+
+
+def _figure_png(fig: Any) -> bytes:
+    import io
+
+    from tapgrowth.plotting.curves import _plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    _plt().close(fig)
+    return buf.getvalue()
+
+
+def _write_batch(
+    out: Path,
+    plan: Any,
+    rows: list[dict[str, Any]],
+    kind: str,
+    model: str,
+    quantities: list[str],
+) -> list[str]:
+    """``<kind>.csv`` (one row per curve); for every map a Dataset (``.nc``) and a 2-D image
+    of each quantity; for fits the Fig. 11 plot when A_f varies.  Everything is rendered
+    first, then each file is written atomically."""
+    from tapgrowth.analysis.batch import map_dataset, rows_table
+    from tapgrowth.plotting.curves import plot_fit_parameters, plot_map
+    from tapgrowth.reproduce.base import atomic_write_bytes
+    from tapgrowth.sweep.dataset import write_dataset
+
+    stem = "fits" if kind == "fit" else "rates"
+    table = rows_table(rows, kind, model)
+    files: dict[str, bytes] = {f"{stem}.csv": table.to_csv(index=False).encode()}
+    datasets: dict[str, Any] = {}
+    if kind == "fit":
+        from tapgrowth.analysis.fitting import PARAMETERS
+
+        ok = table[table["status"] == "ok"]
+        if ok["free_amplitude"].nunique() > 1:
+            fig = plot_fit_parameters(ok, params=tuple(PARAMETERS[model]))
+            files["fit_parameters.png"] = _figure_png(fig)
+    several = len(plan.maps) > 1
+    for src, info in plan.maps.items():
+        mine = [r for r in rows if r["file"] == src and r["y"] is not None]
+        ds = map_dataset(mine, info, kind, model, attrs={"source": src})
+        prefix = f"{Path(src).stem}_" if several else ""
+        datasets[f"{prefix}{stem}.nc"] = ds
+        for q in quantities:
+            files[f"{prefix}map_{q}.png"] = _figure_png(plot_map(ds, q))
+    out.mkdir(parents=True, exist_ok=True)
+    for name, data in files.items():
+        atomic_write_bytes(out / name, data)
+    for name, ds in datasets.items():
+        write_dataset(ds, out / name)
+    return sorted([*files, *datasets])
+
+
 @click.command("rates")
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
 @click.option(
@@ -119,29 +315,78 @@ def inspect(file: str, sensitivity: float | None, invert: bool | None, as_json: 
     default=None,
     help="v_p (default: the file's metadata or its time channel)",
 )
+@click.option("--curve", "which", default=None, help="one curve of each file: label or index")
 @click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
 @_invert_option
 @click.option("--json", "as_json", is_flag=True, help="print JSON (one row per curve)")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="write rates.csv here (maps: rates.nc and map_rate.png, map_initial_rate.png)",
+)
+@_batch_options
 @clean_errors
 def rates(
     files: tuple[str, ...],
     piezo_velocity: float | None,
+    which: str | None,
     sensitivity: float | None,
     invert: bool | None,
     as_json: bool,
+    out_dir: str | None,
+    chunk_size: int | None,
+    store: str | None,
+    overwrite: bool,
+    progress: bool | None,
+    workers: int | None,
+    scheduler: str | None,
+    use_dask: bool,
 ) -> None:
-    """Growth rates (Fig. 4): the initial slope of the abrupt decrease on each retract."""
-    from tapgrowth.analysis.rates import rate_row
+    """Growth rates (Fig. 4): the initial slope of the abrupt decrease on each retract.
 
-    sets = [_load(f, sensitivity, invert) for f in files]  # any unreadable file: exit 2
-    rows = [rate_row(c, piezo_velocity) for cs in sets for c in cs]
+    FILE... are curve files or force-volume maps; one row per curve.  With several files a
+    file that cannot be read is a failed row; with one it is an error (exit 2).
+    """
+    from tapgrowth.analysis.batch import plan_batch, short_reason
+
+    plan = plan_batch(
+        files, sensitivity=sensitivity, invert=invert, curve=which, strict=len(files) == 1
+    )
+    rows = _run_batch(
+        plan,
+        "rates",
+        {"piezo_velocity": piezo_velocity},
+        workers=workers,
+        scheduler=scheduler,
+        use_dask=use_dask,
+        chunk_size=chunk_size,
+        store=store,
+        overwrite=overwrite,
+        progress=progress,
+    )
+    _all_failed(rows, "analysed")
+    written: list[str] = []
+    if out_dir is not None:
+        written = _write_batch(Path(out_dir), plan, rows, "rates", "", ["rate", "initial_rate"])
+    n_failed = sum(1 for r in rows if r["status"] == "failed")
     if as_json:
-        click.echo(dump_json({"rows": rows}))
+        click.echo(
+            dump_json(
+                {
+                    "rows": rows,
+                    "n_curves": len(rows),
+                    "n_failed": n_failed,
+                    "n_no_event": sum(1 for r in rows if r["status"] == "no growth event"),
+                }
+            )
+        )
         return
-    for r in rows:
-        head = f"{r['file']} curve {r['curve']}: "
+    for r in rows if len(rows) <= _MAX_LINES else []:
+        head = f"{r['file']}" + (f" curve {r['curve']}: " if r["curve"] is not None else ": ")
         if r["status"] != "ok":
-            click.echo(head + f"{r['status']}: {r.get('reason', '')}")
+            click.echo(head + f"{r['status']}: {short_reason(r)}")
             continue
         u = r["amplitude_unit"]
         w0, w1 = r["window_start"], r["window_end"]
@@ -155,6 +400,12 @@ def rates(
             f"{_fmt(w0, 'm')} → {_fmt(w1, 'm')} of travel ({r['n_window']} pts)"
             + (f"; note: {r['note']}" if r.get("note") else "")
         )
+    if len(rows) > _MAX_LINES:
+        ok = [r["rate"] for r in rows if r["status"] == "ok" and math.isfinite(r["rate"])]
+        med = f", median rate {_fmt(float(np.median(ok)), 'm/s')}" if ok else ""
+        click.echo(f"{len(rows)} curves: {len(ok)} rates{med}, {n_failed} failed")
+    if written:
+        click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
 
 
 def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
@@ -192,21 +443,23 @@ def _t0(value: str) -> float | str:
         raise click.BadParameter(str(exc), param_hint="--t0") from None
 
 
-def _pick_curve(cs: Any, which: str | None) -> Any:
-    if which is None:
-        return cs[0]
-    for c in cs:
-        if c.label == which:
-            return c
-    try:
-        return cs[int(which)]
-    except (ValueError, IndexError):
-        labels = ", ".join(c.label for c in cs)
-        raise DataError(f"{cs.source}: no curve {which!r} (curves: {labels})") from None
+def _single_curve(plan: Any) -> Any:
+    """The one curve of a single-curve call (a map pixel read from its file), else None."""
+    from tapgrowth.analysis.batch import PixelRef
+
+    if len(plan.files) != 1 or len(plan.items) != 1:
+        return None
+    item = plan.items[0]
+    if isinstance(item, PixelRef):
+        from tapgrowth.io.forcevolume import load_force_volume
+
+        with load_force_volume(item.path, sensitivity=item.sensitivity, invert=item.invert) as fv:
+            return fv.curve(item.iy, item.ix).with_metadata(source=item.source)
+    return item
 
 
 @click.command("fit")
-@click.argument("file", type=click.Path(dir_okay=True))
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
 @click.option(
     "--model",
     type=click.Choice(["a11", "a9", "kv", "map"]),
@@ -237,7 +490,12 @@ def _pick_curve(cs: Any, which: str | None) -> Any:
     metavar="NAME=VALUE",
     help="hold a parameter fixed (SI or with units), repeatable",
 )
-@click.option("--curve", "which", default=None, help="curve label or index (default: first)")
+@click.option(
+    "--curve",
+    "which",
+    default=None,
+    help="one curve of each file: label or index (a map pixel: 'iy,ix'); default: all",
+)
 @click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
 @_invert_option
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
@@ -246,11 +504,13 @@ def _pick_curve(cs: Any, which: str | None) -> Any:
     "out_dir",
     type=click.Path(file_okay=False),
     default=None,
-    help="write data + fitted curve (fit.csv), fit.json and fit.png here",
+    help="one curve: fit.csv (data + fitted curve), fit.json, fit.png; a batch: fits.csv, "
+    "fit_parameters.png (Fig. 11) when A_f varies, fits.nc and map_NAME.png for a map",
 )
+@_batch_options
 @clean_errors
 def fit(
-    file: str,
+    files: tuple[str, ...],
     model: str,
     free_amplitude: float | None,
     piezo_velocity: float | None,
@@ -261,23 +521,103 @@ def fit(
     invert: bool | None,
     as_json: bool,
     out_dir: str | None,
+    chunk_size: int | None,
+    store: str | None,
+    overwrite: bool,
+    progress: bool | None,
+    workers: int | None,
+    scheduler: str | None,
+    use_dask: bool,
 ) -> None:
-    """Fit Eq. A11 / A9 or a nonlinear growth model to the retract segment of FILE."""
-    from tapgrowth.analysis.fitting import fit_curve
+    """Fit Eq. A11 / A9 or a nonlinear growth model to the retract segment of each curve.
+
+    FILE... are curve files or force-volume maps.  One curve (one file with one curve, or
+    --curve): the fit in detail.  More: one row per curve, failures recorded with their
+    reason; exit code 2 only when no curve could be fitted.
+    """
+    from tapgrowth.analysis.batch import nest_fit_row, plan_batch, short_reason
 
     fix = _parse_fix(fix_items, model)
     t0 = _t0(t0_text)
-    cs = _load(file, sensitivity, invert)
-    curve = _pick_curve(cs, which)
-    try:
-        res = fit_curve(
-            curve,
-            model,
-            free_amplitude=free_amplitude,
-            piezo_velocity=piezo_velocity,
-            t0=t0,
-            fix=fix,
+    plan = plan_batch(
+        files, sensitivity=sensitivity, invert=invert, curve=which, strict=len(files) == 1
+    )
+    options: dict[str, Any] = {
+        "model": model,
+        "free_amplitude": free_amplitude,
+        "piezo_velocity": piezo_velocity,
+        "t0": t0,
+        "fix": fix,
+    }
+    curve = _single_curve(plan)
+    if curve is not None:
+        _fit_one(curve, options, as_json, out_dir)
+        return
+    rows = _run_batch(
+        plan,
+        "fit",
+        options,
+        workers=workers,
+        scheduler=scheduler,
+        use_dask=use_dask,
+        chunk_size=chunk_size,
+        store=store,
+        overwrite=overwrite,
+        progress=progress,
+    )
+    _all_failed(rows, "fitted")
+    from tapgrowth.analysis.fitting import PARAMETERS
+
+    names = list(PARAMETERS[model])
+    written: list[str] = []
+    if out_dir is not None:
+        written = _write_batch(Path(out_dir), plan, rows, "fit", model, names)
+    n_failed = sum(1 for r in rows if r["status"] != "ok")
+    if as_json:
+        click.echo(
+            dump_json(
+                {
+                    "model": model,
+                    "rows": [nest_fit_row(r, model) for r in rows],
+                    "n_curves": len(rows),
+                    "n_failed": n_failed,
+                }
+            )
         )
+        return
+    if len(rows) <= _MAX_LINES:
+        for r in rows:
+            head = f"{r['file']}" + (f" curve {r['curve']}: " if r["curve"] is not None else ": ")
+            if r["status"] != "ok":
+                click.echo(head + f"failed: {short_reason(r)}")
+                continue
+            pars = ", ".join(
+                f"{n} = {r[n]:.5g}" + (f" ± {r[n + '_stderr']:.2g}" if r[n + "_stderr"] else "")
+                for n in names
+            )
+            click.echo(
+                head + f"{pars}; reduced chi2 = {r['reduced_chi2']:.3g}, {r['n_points']} pts"
+            )
+    else:
+        ok = [r for r in rows if r["status"] == "ok"]
+        med = ", ".join(f"{n} {float(np.median([r[n] for r in ok])):.5g}" for n in names)
+        click.echo(
+            f"{model} fit of {len(rows)} curves: {len(ok)} ok, {n_failed} failed; "
+            f"medians: {med} (SI; --json or --out for every row)"
+        )
+    if written:
+        click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
+
+
+def _fit_one(curve: Any, options: dict[str, Any], as_json: bool, out_dir: str | None) -> None:
+    """The single-curve ``fit`` (issue-4 contract): any failure is an error (exit 2)."""
+    from tapgrowth.analysis.fitting import fit_curve
+
+    file = curve.metadata.source
+    opts = {k: v for k, v in options.items() if k != "model"}
+    model = options["model"]
+    try:
+        res = fit_curve(curve, model, **opts)
     except DataError as exc:
         raise DataError(f"{file}: {exc}" if file not in str(exc) else str(exc)) from None
     d = res.to_json_dict()

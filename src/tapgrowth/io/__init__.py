@@ -2,7 +2,8 @@
 
 One module per format family: :mod:`~tapgrowth.io.tabular` (CSV/TSV/whitespace tables with a
 header naming each column and its unit), :mod:`~tapgrowth.io.wsxm` (WSxM/Nanotec
-``.curves``), and optional readers built on maintained libraries
+``.curves``), :mod:`~tapgrowth.io.forcevolume` (force-volume maps in tapgrowth's netCDF-4
+container), and optional readers built on maintained libraries
 (:mod:`~tapgrowth.io.extras`: Nanonis ``.dat`` spectroscopy through nanonis-xarray).
 
 >>> from tapgrowth.io import load                                  # doctest: +SKIP
@@ -23,9 +24,12 @@ FORMATS = {
     "tabular": "CSV/TSV/whitespace text table with a header naming columns and units",
     "wsxm": "WSxM/Nanotec .curves spectroscopy (native reader)",
     "nanonis": "Nanonis spectroscopy .dat (extra: nanonis-xarray)",
+    "igor": "Asylum Research force curve, Igor binary wave .ibw (extra: igor2)",
+    "forcevolume": "force-volume map, tapgrowth netCDF-4/HDF5 container (.nc, .h5)",
 }
 
 _TABULAR_SUFFIXES = {".csv", ".tsv", ".txt", ".dat", ".tab"}
+_FORCEVOLUME_SUFFIXES = {".nc", ".nc4", ".h5", ".hdf5", ".cdf"}
 
 
 def detect_format(path: str | Path) -> str:
@@ -39,8 +43,12 @@ def detect_format(path: str | Path) -> str:
         head = fh.read(4096)
     if head.startswith(b"WSxM file copyright UAM"):
         return "wsxm"
+    if head.startswith(b"\x89HDF\r\n\x1a\n") and p.suffix.lower() in _FORCEVOLUME_SUFFIXES:
+        return "forcevolume"
     if b"Experiment\t" in head[:200] and b"[DATA]" in _read_upto(p, 1 << 16):
         return "nanonis"
+    if p.suffix.lower() == ".ibw":  # Igor binary wave: no magic bytes, only a version number
+        return "igor"
     return "tabular"
 
 
@@ -92,6 +100,17 @@ def load(
         cs = read_nanonis(p)
         if invert:
             cs = cs.map(lambda c: c.inverted())
+    elif fmt == "igor":  # AmpInvOLS from the note unless a sensitivity is given
+        from tapgrowth.io.igor import read_ibw
+
+        cs = read_ibw(p, apply_amp_invols=sensitivity is None)
+        if invert:
+            cs = cs.map(lambda c: c.inverted())
+    elif fmt == "forcevolume":  # every pixel as a curve; batches read it lazily instead
+        from tapgrowth.io.forcevolume import load_force_volume
+
+        with load_force_volume(p, invert=invert) as fv:
+            cs = fv.to_curveset()
     else:
         raise DataError(f"{p}: unknown format {fmt!r} (known: {', '.join(FORMATS)})")
     if sensitivity is not None:

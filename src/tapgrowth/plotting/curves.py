@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from tapgrowth.analysis.fitting import FitResult
     from tapgrowth.analysis.rates import GrowthRate
 
-__all__ = ["plot_curve", "plot_fit", "plot_fit_parameters", "save_png"]
+__all__ = ["plot_curve", "plot_fit", "plot_fit_parameters", "plot_map", "save_png"]
 
 NM = 1e9
 
@@ -128,6 +128,41 @@ def plot_fit_parameters(
         ax.set_ylabel((labels or {}).get(name, name))
         if groups is not None or truth:
             ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_map(ds: Any, name: str, title: str | None = None) -> Figure:
+    """A 2-D image of the quantity ``name`` of a map Dataset over (y, x) (failed pixels blank).
+
+    ``ds``: :func:`tapgrowth.analysis.batch.map_dataset` (fitted parameters or rates per
+    pixel).  Axes are the pixel positions [nm] when the Dataset has them, else the indices.
+    """
+    plt = _plt()
+    da = ds[name]
+    values = np.asarray(da.values, dtype=float)
+    fig, ax = plt.subplots(figsize=(5.2, 4.2), dpi=110)
+    extent = None
+    xlabel, ylabel = "x [pixel]", "y [pixel]"
+    if "x" in ds.coords and "y" in ds.coords and ds.sizes["x"] > 1 and ds.sizes["y"] > 1:
+        x = np.asarray(ds["x"].values, dtype=float) * NM
+        y = np.asarray(ds["y"].values, dtype=float) * NM
+        dx, dy = (x[1] - x[0]) / 2, (y[1] - y[0]) / 2
+        extent = (x[0] - dx, x[-1] + dx, y[-1] + dy, y[0] - dy)
+        xlabel, ylabel = "x [nm]", "y [nm]"
+    im = ax.imshow(
+        np.ma.masked_invalid(values), origin="upper", extent=extent, interpolation="nearest"
+    )
+    unit = str(da.attrs.get("units", ""))
+    fig.colorbar(im, ax=ax, label=f"{name} [{unit}]" if unit and unit != "1" else name)
+    n_bad = int(np.count_nonzero(~np.isfinite(values)))
+    ax.set_title(
+        title
+        or f"{name}" + (f" ({n_bad} pixel{'s' if n_bad != 1 else ''} blank)" if n_bad else ""),
+        fontsize=9,
+    )
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     fig.tight_layout()
     return fig
 

@@ -1,0 +1,568 @@
+"""Batch growth rates and fits over many files and force-volume maps, one row per curve.
+
+The work is a list of *items*, one per curve: a :class:`~tapgrowth.analysis.curves.Curve`
+already read (from a small file), a :class:`PixelRef` (a pixel of a force-volume map, read
+by the worker from the file: the driver never holds the map's curves), or a
+:class:`LoadFailure` (a file that could not be read: it becomes a failure row, the batch
+goes on).  :func:`run_batch` evaluates :func:`batch_row` on every item through an executor
+of :mod:`tapgrowth.sweep.execute` (serial, process pool, Dask), in chunks of items per task,
+optionally resumable through a :class:`~tapgrowth.sweep.store.PointStore`.
+
+Rows (plain dicts, the same keys for every row of a batch; SI units):
+
+==================  =============================================================
+``file``            the source file
+``curve``           the curve's label in its file (a map pixel: ``"iy,ix"``)
+``y``, ``x``        pixel indices (0-based) for a map, None otherwise
+``status``          ``ok`` or ``failed`` (rates also ``no growth event``)
+``reason``          why not ok (empty when ok)
+fits                ``model``, ``free_amplitude`` [m], ``piezo_velocity`` [m/s], ``t0`` [s],
+                    ``n_points``, ``reduced_chi2``, and for each parameter NAME of the
+                    model (:data:`~tapgrowth.analysis.fitting.PARAMETERS`) ``NAME`` and
+                    ``NAME_stderr`` [SI]; None / NaN where failed
+rates               the fields of :class:`~tapgrowth.analysis.rates.GrowthRate`
+==================  =============================================================
+
+:func:`nest_fit_row` turns a fit row into the JSON form of ``tapgrowth fit --json`` for
+batches (``parameters: {NAME: {"value", "stderr"}}``).
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import functools
+import hashlib
+import json
+import math
+import os
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tapgrowth.analysis.curves import Curve
+from tapgrowth.errors import DataError
+
+__all__ = [
+    "BatchPlan",
+    "LoadFailure",
+    "PixelRef",
+    "batch_row",
+    "columns",
+    "failure_summary",
+    "map_dataset",
+    "nest_fit_row",
+    "plan_batch",
+    "reason_key",
+    "run_batch",
+    "short_reason",
+]
+
+KINDS = ("rates", "fit")
+_BASE = ("file", "curve", "y", "x", "status", "reason")
+_FIT_INFO = ("model", "free_amplitude", "piezo_velocity", "t0", "n_points", "reduced_chi2")
+
+
+@dataclass(frozen=True)
+class PixelRef:
+    """Pixel (iy, ix) of the force-volume file ``path``, read where it is analysed.
+
+    ``path`` is absolute (workers may run elsewhere); ``source`` is the file as the user
+    named it (what rows show).  ``sensitivity`` [m/V] and ``invert`` as for
+    :func:`tapgrowth.io.load`.
+    """
+
+    path: str
+    iy: int
+    ix: int
+    sensitivity: float | None = None
+    invert: bool | None = None
+    source: str = ""
+
+    @property
+    def label(self) -> str:
+        from tapgrowth.io.forcevolume import pixel_label
+
+        return pixel_label(self.iy, self.ix)
+
+
+@dataclass(frozen=True)
+class LoadFailure:
+    """A file that could not be read (``reason``: the reader's one-line message)."""
+
+    file: str
+    reason: str
+
+
+Item = Curve | PixelRef | LoadFailure
+
+
+@dataclass(frozen=True)
+class MapInfo:
+    """What the outputs need to know about a force-volume file of the batch.
+
+    Attributes
+    ----------
+    shape : tuple of int
+        (ny, nx) pixels.
+    x, y : ndarray or None
+        Pixel positions [m], if the file has them.
+    """
+
+    shape: tuple[int, int]
+    x: Any = None
+    y: Any = None
+
+
+@dataclass
+class BatchPlan:
+    """The items of a batch and what was learnt reading the files.
+
+    Attributes
+    ----------
+    items : list
+        One :class:`Curve`, :class:`PixelRef` or :class:`LoadFailure` per row.
+    files : list of str
+        The files, in order.
+    maps : dict
+        ``{file: MapInfo}`` for the force-volume files.
+    """
+
+    items: list[Item] = field(default_factory=list)
+    files: list[str] = field(default_factory=list)
+    maps: dict[str, MapInfo] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+
+def _pick(cs: Any, which: str) -> Curve:
+    for c in cs:
+        if c.label == which:
+            return c  # type: ignore[no-any-return]
+    try:
+        return cs[int(which)]  # type: ignore[no-any-return]
+    except (ValueError, IndexError):
+        labels = ", ".join(c.label for c in cs)
+        raise DataError(f"{cs.source}: no curve {which!r} (curves: {labels})") from None
+
+
+def _pixel(which: str, shape: tuple[int, int], src: str) -> tuple[int, int]:
+    ny, nx = shape
+    parts = [s.strip() for s in which.replace(";", ",").split(",")]
+    try:
+        if len(parts) == 2:
+            iy, ix = int(parts[0]), int(parts[1])
+        else:
+            k = int(parts[0])
+            iy, ix = divmod(k, nx) if 0 <= k < ny * nx else (-1, -1)
+    except ValueError:
+        iy = ix = -1
+    if not (0 <= iy < ny and 0 <= ix < nx):
+        raise DataError(
+            f"{src}: no curve {which!r} in a {ny} × {nx} map (give 'iy,ix' or a flat index)"
+        )
+    return iy, ix
+
+
+def plan_batch(
+    files: Sequence[str | Path],
+    *,
+    sensitivity: float | None = None,
+    invert: bool | None = None,
+    curve: str | None = None,
+    strict: bool = False,
+) -> BatchPlan:
+    """Read the files (a force-volume file: its header only) into the items of a batch.
+
+    ``curve``: the label or index of one curve to take from each file (a map pixel:
+    ``"iy,ix"``).  ``strict``: a file that cannot be read raises :class:`DataError` (the
+    single-file behaviour) instead of becoming a :class:`LoadFailure` item.
+    """
+    from tapgrowth.io import detect_format, load
+
+    plan = BatchPlan()
+    for f in files:
+        src = str(f)
+        plan.files.append(src)
+        try:
+            p = Path(f)
+            if not p.exists():
+                raise DataError(f"{p}: no such file")
+            if detect_format(p) == "forcevolume":
+                from tapgrowth.io.forcevolume import load_force_volume
+
+                with load_force_volume(p, sensitivity=sensitivity, invert=invert) as fv:
+                    shape, xs, ys = fv.shape, fv.x, fv.y
+                plan.maps[src] = MapInfo(shape, xs, ys)
+                path = os.path.abspath(p)
+                if curve is not None:
+                    iy, ix = _pixel(curve, shape, src)
+                    pixels = [(iy, ix)]
+                else:
+                    pixels = [(iy, ix) for iy in range(shape[0]) for ix in range(shape[1])]
+                plan.items.extend(
+                    PixelRef(path, iy, ix, sensitivity, invert, src) for iy, ix in pixels
+                )
+                continue
+            cs = load(p, sensitivity=sensitivity, invert=invert)
+            plan.items.extend([_pick(cs, curve)] if curve is not None else list(cs))
+        except (DataError, ValueError, OSError, KeyError, ImportError) as exc:
+            if strict:
+                raise
+            msg = " ".join(str(exc).split()) or type(exc).__name__
+            plan.items.append(LoadFailure(src, msg if src in msg else f"{src}: {msg}"))
+    return plan
+
+
+# ---------------------------------------------------------------- rows
+
+
+def columns(kind: str, model: str = "a11") -> list[str]:
+    """The keys of every row of a ``kind`` batch (``rates`` or ``fit`` with ``model``)."""
+    if kind == "fit":
+        from tapgrowth.analysis.fitting import PARAMETERS
+
+        pars = [k for n in PARAMETERS[model] for k in (n, f"{n}_stderr")]
+        return [*_BASE, *_FIT_INFO, *pars]
+    if kind == "rates":
+        from tapgrowth.analysis.rates import GrowthRate
+
+        names = [f.name for f in dataclasses.fields(GrowthRate) if f.name not in _BASE]
+        return [*_BASE, *names]
+    raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
+
+
+def _where(item: Item) -> dict[str, Any]:
+    if isinstance(item, PixelRef):
+        return {"file": item.source or item.path, "curve": item.label, "y": item.iy, "x": item.ix}
+    if isinstance(item, LoadFailure):
+        return {"file": item.file, "curve": None, "y": None, "x": None}
+    y = x = None
+    if item.metadata.format == "forcevolume" and "," in item.label:
+        a, b = item.label.split(",", 1)
+        y, x = int(a), int(b)
+    return {"file": item.metadata.source, "curve": item.label, "y": y, "x": x}
+
+
+def _complete(row: Mapping[str, Any], kind: str, model: str) -> dict[str, Any]:
+    cols = columns(kind, model)
+    out: dict[str, Any] = {}
+    for k in cols:
+        if k in row:
+            out[k] = row[k]
+        elif k in _BASE or k.endswith("_stderr") or k == "model":
+            out[k] = None
+        else:
+            out[k] = math.nan
+    if kind == "fit":
+        out["model"] = model
+    if out.get("reason") is None:
+        out["reason"] = ""
+    return out
+
+
+def failure_row(item: Item, reason: str, kind: str, model: str = "a11") -> dict[str, Any]:
+    """The row of an item that could not be analysed."""
+    return _complete({**_where(item), "status": "failed", "reason": reason}, kind, model)
+
+
+def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """The row of one item: read it (a map pixel), validate it, then rate or fit it.
+
+    ``options``: keyword arguments of :func:`~tapgrowth.analysis.rates.rate_row` or of
+    :func:`~tapgrowth.analysis.fitting.fit_row` (``model``, ``free_amplitude``, ...).
+    Never raises for bad data: the reason goes into the row.
+    """
+    model = str(options.get("model", "a11"))
+    where = _where(item)
+    if isinstance(item, LoadFailure):
+        return failure_row(item, item.reason, kind, model)
+    try:
+        if isinstance(item, PixelRef):
+            from tapgrowth.io.forcevolume import pixel_curve
+
+            curve = pixel_curve(item.path, item.iy, item.ix, item.sensitivity, item.invert)
+            if item.source:
+                curve = curve.with_metadata(source=item.source)
+        else:
+            curve = item
+        curve.validate()
+    except (DataError, ValueError, OSError) as exc:
+        return failure_row(item, str(exc).splitlines()[0], kind, model)
+    if kind == "rates":
+        from tapgrowth.analysis.rates import rate_row
+
+        row = rate_row(curve, **options)
+    else:
+        from tapgrowth.analysis.fitting import fit_row
+
+        opts = {k: v for k, v in options.items() if k != "model"}
+        row = fit_row(curve, model, **opts)
+    return _complete({**row, **where}, kind, model)
+
+
+def nest_fit_row(row: Mapping[str, Any], model: str) -> dict[str, Any]:
+    """A fit row in the JSON form: ``parameters: {NAME: {"value", "stderr"}}``."""
+    from tapgrowth.analysis.fitting import PARAMETERS
+
+    names = list(PARAMETERS[model])
+    out = {k: v for k, v in row.items() if k not in names and k[: -len("_stderr")] not in names}
+    ok = row.get("status") == "ok"
+    out["parameters"] = {
+        n: {
+            "value": row.get(n) if ok else None,
+            "stderr": row.get(f"{n}_stderr") if ok else None,
+        }
+        for n in names
+    }
+    return out
+
+
+# ---------------------------------------------------------------- running
+
+
+def _hash_file(path: str) -> str:
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as fh:
+            for block in iter(functools.partial(fh.read, 1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return "unreadable"
+    return h.hexdigest()
+
+
+def batch_key(plan: BatchPlan, kind: str, options: Mapping[str, Any]) -> str:
+    """Identifies a batch for a resumable store: the files' contents, the kind, the options
+    and the items (a changed file or option gives another key)."""
+    desc = {
+        "kind": kind,
+        "options": {k: repr(v) for k, v in sorted(options.items())},
+        "files": [[os.path.abspath(f), _hash_file(f)] for f in plan.files],
+        "items": hashlib.sha256(
+            "\n".join(repr(_where(i)) for i in plan.items).encode()
+        ).hexdigest(),
+    }
+    return hashlib.sha256(json.dumps(desc, sort_keys=True).encode()).hexdigest()
+
+
+def _row_fn(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    return batch_row(item, kind, options)
+
+
+def run_batch(
+    plan: BatchPlan,
+    kind: str,
+    options: Mapping[str, Any],
+    *,
+    executor: Any = None,
+    chunk_size: int | None = None,
+    progress: Any = None,
+    store: str | Path | None = None,
+    overwrite: bool = False,
+) -> list[dict[str, Any]]:
+    """One row per item of ``plan`` (in order) through ``executor`` (default serial).
+
+    ``store``: a directory where each finished chunk is kept (a
+    :class:`~tapgrowth.sweep.store.PointStore`); a batch started again with the same files
+    and options computes only the missing curves; another batch is refused for an existing
+    store unless ``overwrite``.
+    """
+    from tapgrowth.sweep.execute import run_tasks
+    from tapgrowth.sweep.store import PointStore
+
+    if kind not in KINDS:
+        raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
+    model = str(options.get("model", "a11"))
+    point_store = None
+    if store is not None:
+        point_store = PointStore(
+            store,
+            key=batch_key(plan, kind, options),
+            n_items=len(plan.items),
+            meta={"what": f"tapgrowth {kind} batch", "files": plan.files},
+            overwrite=overwrite,
+        )
+    func = functools.partial(_row_fn, kind=kind, options=dict(options))
+    results = run_tasks(
+        func,
+        plan.items,
+        executor=executor,
+        chunk_size=chunk_size,
+        store=point_store,
+        progress=progress,
+    )
+    rows = []
+    for r in results:
+        if r.ok:
+            rows.append(dict(r.value))
+        else:
+            rows.append(failure_row(plan.items[r.index], r.error or "failed", kind, model))
+    return rows
+
+
+# ---------------------------------------------------------------- summaries and outputs
+
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+
+
+def short_reason(row: Mapping[str, Any]) -> str:
+    """A row's reason without the ``file curve LABEL:`` it starts with."""
+    text = str(row.get("reason") or row.get("status") or "")
+    src = str(row.get("file") or "")
+    if src and text.startswith(src):
+        text = text[len(src) :].lstrip(": ")
+    curve = row.get("curve")
+    if curve is not None and text.startswith(f"curve {curve}"):
+        text = text[len(f"curve {curve}") :].lstrip(": ")
+    return text
+
+
+def reason_key(row: Mapping[str, Any]) -> str:
+    """A failure reason without its file, curve and numbers (to group failures)."""
+    return _NUMBER.sub("#", short_reason(row)).strip() or "(no reason)"
+
+
+def failure_summary(rows: Sequence[Mapping[str, Any]], limit: int = 8) -> list[str]:
+    """Lines grouping the failed rows by reason, most frequent first (empty: no failure).
+
+    "No growth event" is a result, not a failure: it is only counted in the first line.
+    """
+    bad = [r for r in rows if r.get("status") == "failed"]
+    if not bad:
+        return []
+    groups: dict[str, list[Mapping[str, Any]]] = collections.defaultdict(list)
+    for r in bad:
+        groups[reason_key(r)].append(r)
+    head = f"{len(bad)} of {len(rows)} curves failed"
+    other = sum(1 for r in rows if r.get("status") not in ("ok", "failed"))
+    if other:
+        head += f" ({other} more without a growth event)"
+    lines = [head + ":"]
+    for reason, rs in sorted(groups.items(), key=lambda kv: -len(kv[1]))[:limit]:
+        first = rs[0]
+        where = f"{first.get('file')}" + (
+            f" curve {first.get('curve')}" if first.get("curve") is not None else ""
+        )
+        lines.append(f"  {len(rs)} × {reason} (first: {where})")
+    if len(groups) > limit:
+        lines.append(f"  ... and {len(groups) - limit} other reasons")
+    return lines
+
+
+#: units of the row quantities in a map Dataset
+_UNITS = {
+    "free_amplitude": "m",
+    "piezo_velocity": "m/s",
+    "t0": "s",
+    "n_points": "1",
+    "reduced_chi2": "1",
+    "slope": "1",
+    "slope_stderr": "1",
+    "rate": "m/s",
+    "rate_stderr": "m/s",
+    "height_rate": "m/s",
+    "initial_rate": "m/s",
+    "initial_rate_stderr": "m/s",
+    "onset_travel": "m",
+    "onset_time": "s",
+    "window_start": "m",
+    "window_end": "m",
+    "n_window": "1",
+    "amplitude_before": "m",
+    "min_amplitude": "m",
+    "drop": "m",
+    "noise": "m",
+}
+
+
+def map_dataset(
+    rows: Sequence[Mapping[str, Any]],
+    info: MapInfo,
+    kind: str,
+    model: str = "a11",
+    attrs: Mapping[str, Any] | None = None,
+) -> Any:
+    """The rows of one map as an xarray Dataset over (y, x): every numeric column (NaN where
+    a pixel failed), ``status``/``reason`` as strings, ``failed`` as bool; units in attrs."""
+    import xarray as xr
+
+    ny, nx = info.shape
+    units = dict(_UNITS)
+    if kind == "fit":
+        from tapgrowth.analysis.fitting import PARAMETERS
+
+        for n, u in PARAMETERS[model].items():
+            units[n] = units[f"{n}_stderr"] = u.replace("^", "**") or "1"
+    cols = [c for c in columns(kind, model) if c not in _BASE and c not in ("model", "note")]
+    if kind == "rates":
+        cols = [c for c in cols if c != "amplitude_unit"]
+    data = {c: np.full((ny, nx), np.nan) for c in cols}
+    status = np.full((ny, nx), "missing", dtype=object)
+    reason = np.full((ny, nx), "", dtype=object)
+    for r in rows:
+        iy, ix = r.get("y"), r.get("x")
+        if iy is None or ix is None:
+            continue
+        status[iy, ix] = str(r.get("status"))
+        reason[iy, ix] = str(r.get("reason") or "")
+        for c in cols:
+            v = r.get(c)
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                data[c][iy, ix] = float(v)
+    dv: dict[str, Any] = {}
+    for c in cols:
+        a = {"units": units.get(c, "1")}
+        if kind == "rates" and c.startswith(
+            (
+                "rate",
+                "initial_rate",
+                "height_rate",
+                "amplitude",
+                "min_amplitude",
+                "drop",
+                "noise",
+                "slope",
+            )
+        ):
+            a["note"] = "amplitude units: m once calibrated (V otherwise)"
+        dv[c] = (("y", "x"), data[c], a)
+    dv["status"] = (("y", "x"), status)
+    dv["reason"] = (("y", "x"), reason)
+    dv["failed"] = (("y", "x"), status == "failed")
+    coords: dict[str, Any] = {}
+    if info.y is not None:
+        coords["y"] = ("y", np.asarray(info.y), {"units": "m"})
+    if info.x is not None:
+        coords["x"] = ("x", np.asarray(info.x), {"units": "m"})
+    from tapgrowth import __version__
+
+    all_attrs = {"tapgrowth_version": __version__, "what": f"tapgrowth {kind}"}
+    if kind == "fit":
+        all_attrs["model"] = model
+    all_attrs.update({k: v for k, v in (attrs or {}).items() if v is not None})
+    return xr.Dataset(dv, coords=coords, attrs=all_attrs)
+
+
+def rows_table(rows: Sequence[Mapping[str, Any]], kind: str, model: str = "a11") -> Any:
+    """The rows as a pandas DataFrame with the columns of :func:`columns`."""
+    import pandas as pd
+
+    return pd.DataFrame(list(rows), columns=columns(kind, model))
+
+
+def item_count_label(plan: BatchPlan) -> str:
+    """``"3 files, 1 map (32 × 32), 1029 curves"`` (for messages)."""
+    maps = ", ".join(f"{i.shape[0]} × {i.shape[1]}" for i in plan.maps.values())
+    s = f"{len(plan.files)} file{'s' if len(plan.files) != 1 else ''}"
+    if maps:
+        s += f" ({len(plan.maps)} map{'s' if len(plan.maps) != 1 else ''}: {maps})"
+    return s + f", {len(plan.items)} curves"
+
+
+RowFunction = Callable[[Item], dict[str, Any]]
