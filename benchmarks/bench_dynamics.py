@@ -3,13 +3,20 @@
     /work/venv/bin/python benchmarks/bench_dynamics.py [--repeats 3] [--quick]
 
 Prints (medians of the repeats):
+
 * ns per RK4 step of the compiled loop (free, and tapping a DMT contact);
 * the wall time of the standard approach-retract curve: 88 points (44 approach, 44 retract)
   × 600 periods × 512 steps per period, A_f = 10 nm, the paper's lever, rigid vdW-DMT surface;
-* the amplitude accuracy of that setting at a tapping point, against a 4096-steps reference;
-* solve_ivp(DOP853) on the same scaled equations with the loosest rtol (atol = rtol, lengths
-  in units of A_f) that reaches the same amplitude accuracy, timed over whole points and
-  extrapolated to the 88-point curve, and the speed ratio.
+* the comparison at **matched amplitude accuracy** with ``solve_ivp(method="DOP853")`` on the
+  same scaled equations, at three points: free oscillation (zc = 3 A_f), tapping a rigid DMT
+  contact (zc = 0.85 A_f) and tapping a Kelvin-Voigt surface (zc = 0.95 A_f).  At each point
+  a converged reference amplitude (RK4, 8192 steps per period) is computed; for each target
+  relative amplitude error ε the benchmark takes the *fewest* RK4 steps per period and the
+  *loosest* DOP853 rtol (= atol, lengths in A_f) from which every finer setting tried
+  reaches ε (so that no lucky cancellation of errors is rewarded), times both over the same run
+  (``periods`` drive periods from the free state, lock-in over the last 100) and prints the
+  ratio of the medians.  The DOP853 time is that of ``solve_ivp`` alone (its dense-output
+  lock-in is not counted); our time includes the lock-in and all recorded channels.
 """
 
 from __future__ import annotations
@@ -18,18 +25,30 @@ import argparse
 import math
 import statistics
 import time
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from tapgrowth.dynamics import Numerics, TappingSystem
+from tapgrowth.dynamics import Numerics, Surface, TappingSystem
 from tapgrowth.dynamics.integrator import N_OUT, run_segments
 from tapgrowth.dynamics.spectroscopy import run_points
+
+STEPS = (24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024, 1536, 2048)
+RTOLS = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11)
+REF_STEPS = 8192
+AVG = 100
 
 
 def _system(steps: int = 512, periods: int = 600) -> TappingSystem:
     return TappingSystem(
         free_amplitude=10e-9, numerics=Numerics(steps_per_period=steps, periods_per_point=periods)
+    )
+
+
+def _kv_system() -> TappingSystem:
+    return _system().with_(
+        surface=Surface(kind="kelvin-voigt", compliance=0.5, relaxation_time=20e-6)
     )
 
 
@@ -66,64 +85,135 @@ def _kernel(
     return out[0]
 
 
-def _amplitude_rk4(system: TappingSystem, zc: float, periods: int, steps: int, avg: int) -> float:
-    r = _kernel(system, system.free_state(), zc, periods, steps, avg)
-    return math.hypot(r[1], r[2])
+def _rk4(system: TappingSystem, zc: float, periods: int, steps: int) -> tuple[float, float]:
+    """(lock-in amplitude [A_f], wall time [s]) of one compiled run from the free state."""
+    st = system.free_state()
+    t0 = time.perf_counter()
+    r = _kernel(system, st, zc, periods, steps, AVG)
+    wall = time.perf_counter() - t0
+    return math.hypot(r[1], r[2]), wall
 
 
-def _rhs_factory(system: TappingSystem):  # type: ignore[no-untyped-def]
+def _rhs_factory(system: TappingSystem) -> Callable[[float, np.ndarray, float], list[float]]:
+    """The same scaled equations as the compiled kernel (rigid or Kelvin-Voigt surface,
+    vdW-DMT law without damping, whole force felt by the sample), in plain Python."""
     a = system.kernel_args()
     c = a["c"]
     om, q, fd = a["om"], a["q"], a["fd"]
     cv, a0, ch = float(c[0]), float(c[1]), float(c[2])
     om2 = om * om
     adh = cv / (a0 * a0)
+    kv = a["kind"] == 1
+    tau, jj = a["tau"], a["jj"]
 
-    def rhs(u: float, y: np.ndarray, zc: float) -> list[float]:
-        x, v = y[0], y[1]
-        d = zc + x
+    def force(d: float) -> float:
         if d > a0:
-            f = -cv / (d * d)
-        else:
-            delta = a0 - d
-            f = -adh + ch * delta * math.sqrt(delta)
-        return [v, -(om / q) * v - om2 * x + om2 * (fd * math.cos(u) + f)]
+            return -cv / (d * d)
+        delta = a0 - d
+        return -adh + ch * delta * math.sqrt(delta)
 
-    return rhs
+    if not kv:
+
+        def rhs(u: float, y: np.ndarray, zc: float) -> list[float]:
+            x, v = y[0], y[1]
+            f = force(zc + x)
+            return [v, -(om / q) * v - om2 * x + om2 * (fd * math.cos(u) + f)]
+
+        return rhs
+
+    def rhs_kv(u: float, y: np.ndarray, zc: float) -> list[float]:
+        x, v, h = y[0], y[1], y[2]
+        f = force(zc + x - h)
+        return [v, -(om / q) * v - om2 * x + om2 * (fd * math.cos(u) + f), (-jj * f - h) / tau]
+
+    return rhs_kv
 
 
-def _amplitude_dop853(
-    system: TappingSystem, zc: float, periods: int, avg: int, rtol: float, steps: int = 512
+def _dop853(
+    system: TappingSystem, zc: float, periods: int, rtol: float
 ) -> tuple[float, float, int]:
-    """Lock-in amplitude of DOP853 on the same window (dense output at the same samples)."""
+    """(lock-in amplitude [A_f], wall time of solve_ivp [s], RHS calls) of DOP853 over the
+    same run; the lock-in samples the dense output at 512 points per period (exact for every
+    harmonic that matters)."""
     rhs = _rhs_factory(system)
-    y0 = system.free_state()[:2]
+    y0 = system.free_state()[: 3 if system.surface.kind == "kelvin-voigt" else 2]
     t_end = 2 * math.pi * periods
     t0 = time.perf_counter()
     sol = solve_ivp(
         rhs, (0.0, t_end), y0, method="DOP853", rtol=rtol, atol=rtol, dense_output=True, args=(zc,)
     )
     wall = time.perf_counter() - t0
-    u = 2 * math.pi * (periods - avg) + np.arange(avg * steps) * (2 * math.pi / steps)
+    n = 512
+    u = 2 * math.pi * (periods - AVG) + np.arange(AVG * n) * (2 * math.pi / n)
     x = sol.sol(u)[0]
     xa = 2 * np.mean(x * np.cos(u))
     ya = 2 * np.mean(x * np.sin(u))
     return math.hypot(xa, ya), wall, int(sol.nfev)
 
 
+def _matched(
+    label: str,
+    system: TappingSystem,
+    zc: float,
+    periods: int,
+    targets: tuple[float, ...],
+    rep: int,
+) -> list[tuple[float, float]]:
+    """Compare at matched accuracy at one point; returns [(target, ratio)]."""
+    print(f"\n== {label}: zc = {zc} A_f, {periods} periods, lock-in over the last {AVG} ==")
+    ref, _ = _rk4(system, zc, periods, REF_STEPS)
+    print(f"  reference amplitude (RK4, {REF_STEPS} steps/period): {ref:.12f} A_f")
+    rk_err: dict[int, float] = {}
+    for n in STEPS:
+        rk_err[n] = abs(_rk4(system, zc, periods, n)[0] - ref) / ref
+    print("  RK4 error by steps/period: " + ", ".join(f"{n}: {e:.1e}" for n, e in rk_err.items()))
+    dop_err: dict[float, tuple[float, float, int]] = {}
+    for rtol in RTOLS:
+        amp, wall, nfev = _dop853(system, zc, periods, rtol)
+        dop_err[rtol] = (abs(amp - ref) / ref, wall, nfev)
+        if dop_err[rtol][0] <= min(targets) / 3:
+            break
+    print(
+        "  DOP853 error by rtol: "
+        + ", ".join(
+            f"{r:.0e}: {e:.1e} ({f / periods:.0f} RHS/period)" for r, (e, _, f) in dop_err.items()
+        )
+    )
+    results = []
+    for eps in targets:
+        # the coarsest setting from which every finer one reaches ε (no lucky cancellation)
+        n_ok = [n for n in STEPS if all(e <= eps for m, e in rk_err.items() if m >= n)]
+        r_ok = [r for r in dop_err if all(dop_err[t][0] <= eps for t in dop_err if t <= r)]
+        if not n_ok or not r_ok:
+            print(f"  target {eps:.0e}: not reached by {'RK4' if not n_ok else 'DOP853'}")
+            continue
+        n, rtol = n_ok[0], r_ok[0]
+        t_rk = statistics.median(_rk4(system, zc, periods, n)[1] for _ in range(rep))
+        t_dop = statistics.median(_dop853(system, zc, periods, rtol)[1] for _ in range(rep))
+        ratio = t_dop / t_rk
+        print(
+            f"  target error {eps:.0e}: RK4 {n} steps/period (error {rk_err[n]:.1e}) "
+            f"{t_rk / periods * 1e6:.2f} us/period | DOP853 rtol {rtol:.0e} (error "
+            f"{dop_err[rtol][0]:.1e}) {t_dop / periods * 1e6:.0f} us/period | ratio {ratio:.0f}x"
+        )
+        results.append((eps, ratio))
+    return results
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--quick", action="store_true", help="fewer periods for the DOP853 part")
+    ap.add_argument("--quick", action="store_true", help="200 periods for the comparison")
     args = ap.parse_args()
     rep = max(1, args.repeats)
     system = _system()
     af = system.free_amplitude
 
-    # compile (cached) and warm up
+    # compile (cached) and warm up every kernel used
     run_points(_system(64, 4), _standard_zc(af)[:2])
+    _rk4(_kv_system(), 0.95, 2, 64)
 
-    print("== compiled RK4 loop ==")
+    print("== compiled RK4 loop, 512 steps per period ==")
     for label, zc in (("free (zc = 3 A_f)", 3.0), ("tapping (zc = 0.85 A_f)", 0.85)):
         times = []
         for _ in range(rep):
@@ -134,66 +224,33 @@ def main() -> None:
         ns = statistics.median(times) / (400 * 512) * 1e9
         print(f"  ns per step, {label:24s}: {ns:7.1f}")
 
-    zc = _standard_zc(af)
+    zc_curve = _standard_zc(af)
     times = []
     for _ in range(rep):
         t0 = time.perf_counter()
-        run_points(system, zc)
+        run_points(system, zc_curve)
         times.append(time.perf_counter() - t0)
     t_curve = statistics.median(times)
-    n_steps = zc.size * 600 * 512
+    n_steps = zc_curve.size * 600 * 512
     print(
         f"  standard curve, 88 points x 600 periods x 512 steps ({n_steps:.3g} steps): "
         f"{t_curve:.3f} s  ({t_curve / n_steps * 1e9:.1f} ns/step)"
     )
 
-    # ---- accuracy at a tapping point ------------------------------------------------------
-    periods = 150 if args.quick else 600
-    avg = 100
-    zc_tap = 0.85
-    ref = _amplitude_rk4(system, zc_tap, periods, 8192, avg)
-    err_rk4 = abs(_amplitude_rk4(system, zc_tap, periods, 512, avg) - ref) / ref
-    print(f"\n== accuracy at zc = {zc_tap} A_f (tapping), {periods} periods ==")
-    print(f"  reference amplitude (RK4, 8192 steps/period): {ref:.12f} A_f")
-    print(f"  RK4 512 steps/period: relative amplitude error {err_rk4:.2e}")
+    periods = 200 if args.quick else 600
+    targets = (1e-5, 1e-6)
+    summary = []
+    for label, s, zcp in (
+        ("free oscillation", system, 3.0),
+        ("tapping, rigid DMT contact", system, 0.85),
+        ("tapping, Kelvin-Voigt surface (J0 = 0.5 m/N, tau = 20 us)", _kv_system(), 0.95),
+    ):
+        for eps, ratio in _matched(label, s, zcp, periods, targets, rep):
+            summary.append((label, eps, ratio))
 
-    chosen = None
-    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        amp, wall, nfev = _amplitude_dop853(system, zc_tap, periods, avg, rtol)
-        err = abs(amp - ref) / ref
-        print(
-            f"  DOP853 rtol=atol={rtol:.0e}: error {err:.2e}, {wall:.2f} s, "
-            f"{nfev / periods:.0f} RHS calls/period"
-        )
-        if err <= max(err_rk4, 1e-12):
-            chosen = (rtol, err)
-            break
-    if chosen is None:
-        print("  DOP853 did not reach the RK4 accuracy; comparing at rtol = 1e-12")
-        chosen = (1e-12, err)
-    rtol = chosen[0]
-
-    # ---- timing side by side, one point each ---------------------------------------------
-    t_rk4, t_dop = [], []
-    for _ in range(rep):
-        st = system.free_state()
-        t0 = time.perf_counter()
-        _kernel(system, st, zc_tap, periods, 512, avg)
-        t_rk4.append(time.perf_counter() - t0)
-        _, wall, _ = _amplitude_dop853(system, zc_tap, periods, avg, rtol)
-        t_dop.append(wall)
-    per_rk4 = statistics.median(t_rk4) / periods
-    per_dop = statistics.median(t_dop) / periods
-    print(
-        f"\n== side by side, same amplitude accuracy (RK4 {err_rk4:.1e}, "
-        f"DOP853 {chosen[1]:.1e} at rtol {rtol:.0e}) =="
-    )
-    print(f"  time per drive period: RK4 {per_rk4 * 1e6:.1f} us, DOP853 {per_dop * 1e6:.1f} us")
-    print(
-        f"  standard curve: RK4 {t_curve:.2f} s measured; DOP853 "
-        f"{per_dop * 88 * 600:.1f} s extrapolated from {periods} periods"
-    )
-    print(f"  speed ratio (medians of {rep}): {per_dop / per_rk4:.0f}x")
+    print(f"\n== speed ratio DOP853 / RK4 at matched amplitude accuracy (medians of {rep}) ==")
+    for label, eps, ratio in summary:
+        print(f"  {label:58s} error <= {eps:.0e}: {ratio:6.0f}x")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,15 @@ import math
 import numba
 import numpy as np
 
-from tapgrowth.dynamics.forces import elastic_force, viscous_coefficient
+from tapgrowth.dynamics.forces import (
+    I_A0,
+    I_DC,
+    I_HERTZ,
+    I_STEP,
+    I_VDW,
+    I_VISC,
+    elastic_force,
+)
 
 __all__ = ["N_OUT", "OUT_COLUMNS", "run_segments"]
 
@@ -70,6 +78,69 @@ N_OUT = len(OUT_COLUMNS)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _contact_force(
+    rect: bool,
+    d: float,
+    cv: float,
+    a0: float,
+    adh: float,
+    chz: float,
+    cvisc: float,
+    fstep: float,
+    dc: float,
+) -> tuple[float, float, float]:
+    """(F, F_attractive, b) at gap d: the conservative force on the tip, its attractive part and
+    the viscous coefficient b (F_visc = −b ḋ).  Same formulas as
+    :func:`tapgrowth.dynamics.forces.elastic_force` and ``viscous_coefficient``; ``rect`` is a
+    compile-time constant in every specialised kernel, so the law costs no branch."""
+    if rect:
+        fa = -fstep if d <= dc else 0.0
+    elif d > a0:
+        fa = -cv / (d * d)
+    else:
+        fa = -adh
+    if d < a0:
+        delta = a0 - d
+        sd = math.sqrt(delta)
+        b = cvisc * sd if cvisc > 0.0 else 0.0
+        return fa + chz * delta * sd, fa, b
+    return fa, fa, 0.0
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _rigid_force(
+    rect: bool,
+    d: float,
+    ddot: float,
+    cv: float,
+    a0: float,
+    adh: float,
+    chz: float,
+    cvisc: float,
+    fstep: float,
+    dc: float,
+) -> tuple[float, float]:
+    """(F_ts, F_attractive) at gap d and gap rate ḋ, viscous term included: the
+    :func:`_contact_force` of a rigid surface, with every branch returning its own total so
+    that the non-contact path ends at the van der Waals division."""
+    if rect:
+        fa = -fstep if d <= dc else 0.0
+    elif d > a0:
+        fa = -cv / (d * d)
+        return fa, fa
+    else:
+        fa = -adh
+    if d < a0:
+        delta = a0 - d
+        sd = math.sqrt(delta)
+        f = fa + chz * delta * sd
+        if cvisc > 0.0:
+            f -= cvisc * sd * ddot
+        return f, fa
+    return fa, fa
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _solve_glassy(
     law: int, attract_only: bool, dbase: float, hg0: float, jg: float, c: np.ndarray
 ) -> float:
@@ -93,65 +164,62 @@ def _solve_glassy(
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _deriv(
+def _rhs(
+    kind: int,
+    rect: bool,
     x: float,
     v: float,
     hv: float,
     hg: float,
     zc: float,
     zr: float,
-    cosu: float,
     law: int,
     c: np.ndarray,
-    kind: int,
+    cv: float,
+    a0: float,
+    adh: float,
+    chz: float,
+    cvisc: float,
+    fstep: float,
+    dc: float,
     tau: float,
+    itau: float,
     jj: float,
     jg: float,
     attract_only: bool,
-    om: float,
-    q: float,
-    fd: float,
-) -> tuple[float, float, float, float, float, float, float, float]:
-    """Right-hand side at one state: (x', v', h_v', f_ts, gap, f_s, f_s_attr, h_g)."""
+) -> tuple[float, float, float, float, float, float]:
+    """Tip-sample part of the right-hand side at one state: (f_ts, gap, h_v', f_s, f_s_attr,
+    h_g).  ``kind`` and ``rect`` are compile-time constants in the specialised kernels."""
     if kind == 0:
         d = zc + x
-        f, fa, _, _ = elastic_force(law, d, c)
-        b = viscous_coefficient(d, c)
-        fts = f - b * (v + zr)
-        hvd = 0.0
-        fs = -fts
-        fsa = -fa
-    elif kind == 1:
+        fts, fa = _rigid_force(rect, d, v + zr, cv, a0, adh, chz, cvisc, fstep, dc)
+        return fts, d, 0.0, -fts, -fa, hg
+    if kind == 1:
         d = zc + x - hv
-        f, fa, _, _ = elastic_force(law, d, c)
-        b = viscous_coefficient(d, c)
+        f, fa, b = _contact_force(rect, d, cv, a0, adh, chz, cvisc, fstep, dc)
         if attract_only:
-            hvd = (-jj * fa - hv) / tau
-            fs = -fa
-        else:
-            hvd = (jj * (-f + b * (v + zr)) - hv) / (tau + jj * b)
+            hvd = (-jj * fa - hv) * itau
+            fts = f - b * (v + zr - hvd)
+            return fts, d, hvd, -fa, -fa, hg
+        if b == 0.0:  # no viscous term: no division by τ̂ + ĵ b on the dependency chain
+            return f, d, (-jj * f - hv) * itau, -f, -fa, hg
+        hvd = (jj * (-f + b * (v + zr)) - hv) / (tau + jj * b)
         fts = f - b * (v + zr - hvd)
-        if not attract_only:
-            fs = -fts
-        fsa = -fa
-    else:
-        hg = _solve_glassy(law, attract_only, zc + x - hv, hg, jg, c)
-        d = zc + x - hv - hg
-        f, fa, _, _ = elastic_force(law, d, c)
-        b = viscous_coefficient(d, c)
-        jv = jj - jg
-        fel = fa if attract_only else f
-        hvd0 = (-jv * fel - hv) / tau
-        fts = f - b * (v + zr - hvd0)
-        fs = -fa if attract_only else -fts
-        hvd = (jv * fs - hv) / tau
-        fsa = -fa
-    acc = -(om / q) * v - om * om * x + om * om * (fd * cosu + fts)
-    return v, acc, hvd, fts, d, fs, fsa, hg
+        return fts, d, hvd, -fts, -fa, hg
+    hg = _solve_glassy(law, attract_only, zc + x - hv, hg, jg, c)
+    d = zc + x - hv - hg
+    f, fa, b = _contact_force(rect, d, cv, a0, adh, chz, cvisc, fstep, dc)
+    jv = jj - jg
+    fel = fa if attract_only else f
+    hvd0 = (-jv * fel - hv) * itau
+    fts = f - b * (v + zr - hvd0)
+    fs = -fa if attract_only else -fts
+    hvd = (jv * fs - hv) * itau
+    return fts, d, hvd, fs, -fa, hg
 
 
-@numba.njit(cache=True, error_model="numpy")
-def run_segments(
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _run_impl(
     state: np.ndarray,
     zc_start: np.ndarray,
     zc_rate: float,
@@ -161,7 +229,6 @@ def run_segments(
     n_steps: int,
     law: int,
     c: np.ndarray,
-    kind: int,
     tau: float,
     jj: float,
     jg: float,
@@ -170,27 +237,42 @@ def run_segments(
     q: float,
     fd: float,
     out: np.ndarray,
+    kind: int,
+    rect: bool,
 ) -> int:
-    """Integrate segment after segment, carrying ``state`` = [x, x', h_v, h_g] (in place).
-
-    Segment k starts at rest-position distance ``zc_start[k]`` and moves at ``zc_rate`` (per
-    unit of u); it runs ``n_periods`` drive periods of ``n_steps`` RK4 steps, skips the first
-    ``n_skip`` and records the others in blocks of ``n_avg`` periods, one row of ``out``
-    (columns :data:`OUT_COLUMNS`) per block.  Returns the number of rows written.
-    """
+    """The time loop (see :func:`run_segments`); ``kind`` and ``rect`` are literal constants
+    of the specialised kernel that inlines it."""
+    # drive tables over one period, at the step starts and midpoints (index 2i, 2i + 1) and
+    # the end of the last step (index 2N): exactly periodic, no cos/sin in the loop
     two_n = 2 * n_steps
-    ctab = np.empty(two_n)
-    stab = np.empty(two_n)
-    for j in range(two_n):
+    ctab = np.empty(two_n + 1)
+    stab = np.empty(two_n + 1)
+    for j in range(two_n + 1):
         ctab[j] = math.cos(math.pi * j / n_steps)
         stab[j] = math.sin(math.pi * j / n_steps)
+    ctab[two_n] = ctab[0]
+    stab[two_n] = stab[0]
     du = 2.0 * math.pi / n_steps
+    hdu = 0.5 * du
+    du6 = du / 6.0
+    hdu2 = hdu * hdu
+    duh = du * hdu
+    du26 = du * du6
+    om2 = om * om
+    om2fd = om2 * fd
+    oq = om / q
+    cv = c[I_VDW]
+    a0 = c[I_A0]
+    adh = cv / (a0 * a0)
+    chz = c[I_HERTZ]
+    cvisc = c[I_VISC]
+    fstep = c[I_STEP]
+    dc = c[I_DC]
+    itau = 1.0 / tau if tau > 0.0 else 0.0
     x = state[0]
     v = state[1]
     hv = state[2]
     hg = state[3]
-    a0 = c[1]
-    dc = c[5]
     row = 0
     inv_qo = 1.0 / (q * om)
     # accumulators
@@ -214,32 +296,47 @@ def run_segments(
                 min_h = 1e300
                 n_acc = 0
             for i in range(n_steps):
-                ul = (p * n_steps + i) * du
-                zc = zc0 + zc_rate * ul
+                zc = zc0 + zc_rate * ((p * n_steps + i) * du)
+                zh = zc + zc_rate * hdu
+                z1 = zc + zc_rate * du
                 c0 = ctab[2 * i]
                 ch = ctab[2 * i + 1]
-                c1 = ctab[(2 * i + 2) % two_n]
-                k1x, k1v, k1h, fts, d, fs, fsa, hg = _deriv(
-                    x,
-                    v,
-                    hv,
-                    hg,
-                    zc,
-                    zc_rate,
-                    c0,
-                    law,
-                    c,
-                    kind,
-                    tau,
-                    jj,
-                    jg,
-                    attract_only,
-                    om,
-                    q,
-                    fd,
-                )
+                c1 = ctab[2 * i + 2]
+                fts, d, k1h, fs, fsa, hg1 = _rhs(
+                    kind, rect, x, v, hv, hg, zc, zc_rate, law, c,
+                    cv, a0, adh, chz, cvisc, fstep, dc, tau, itau, jj, jg, attract_only,
+                )  # fmt: skip
+                # classical RK4 written for x'' = a(x, x'): the position stages
+                # x + Δ/2 v2 = x + Δ/2 v + Δ²/4 k1v etc. regrouped so that each one is a
+                # single multiply-add away from the force before it (same scheme, shorter
+                # dependency chain)
+                xh = x + hdu * v
+                k1v = (om2fd * c0 - oq * v - om2 * x) + om2 * fts
+                v2 = v + hdu * k1v
+                h2 = hv + hdu * k1h
+                fts2, _, k2h, fs2, fsa2, hg2 = _rhs(
+                    kind, rect, xh, v2, h2, hg1, zh, zc_rate, law, c,
+                    cv, a0, adh, chz, cvisc, fstep, dc, tau, itau, jj, jg, attract_only,
+                )  # fmt: skip
+                x3 = xh + hdu2 * k1v
+                k2v = (om2fd * ch - oq * v2 - om2 * xh) + om2 * fts2
+                v3 = v + hdu * k2v
+                h3 = hv + hdu * k2h
+                fts3, _, k3h, fs3, fsa3, hg3 = _rhs(
+                    kind, rect, x3, v3, h3, hg2, zh, zc_rate, law, c,
+                    cv, a0, adh, chz, cvisc, fstep, dc, tau, itau, jj, jg, attract_only,
+                )  # fmt: skip
+                x4 = (x + du * v) + duh * k2v
+                k3v = (om2fd * ch - oq * v3 - om2 * x3) + om2 * fts3
+                v4 = v + du * k3v
+                h4 = hv + du * k3h
+                fts4, _, k4h, fs4, fsa4, hg4 = _rhs(
+                    kind, rect, x4, v4, h4, hg3, z1, zc_rate, law, c,
+                    cv, a0, adh, chz, cvisc, fstep, dc, tau, itau, jj, jg, attract_only,
+                )  # fmt: skip
+                k4v = (om2fd * c1 - oq * v4 - om2 * x4) + om2 * fts4
                 if rec:
-                    h = hv + hg
+                    h = hv + hg1
                     s_zc += zc
                     s_xc += x * c0
                     s_xs += x * stab[2 * i]
@@ -258,84 +355,18 @@ def run_segments(
                     if h < min_h:
                         min_h = h
                     n_acc += 1
-                zh = zc + zc_rate * 0.5 * du
-                x2 = x + 0.5 * du * k1x
-                v2 = v + 0.5 * du * k1v
-                h2 = hv + 0.5 * du * k1h
-                k2x, k2v, k2h, fts2, _, fs2, fsa2, hg2 = _deriv(
-                    x2,
-                    v2,
-                    h2,
-                    hg,
-                    zh,
-                    zc_rate,
-                    ch,
-                    law,
-                    c,
-                    kind,
-                    tau,
-                    jj,
-                    jg,
-                    attract_only,
-                    om,
-                    q,
-                    fd,
-                )
-                x3 = x + 0.5 * du * k2x
-                v3 = v + 0.5 * du * k2v
-                h3 = hv + 0.5 * du * k2h
-                k3x, k3v, k3h, fts3, _, fs3, fsa3, hg3 = _deriv(
-                    x3,
-                    v3,
-                    h3,
-                    hg2,
-                    zh,
-                    zc_rate,
-                    ch,
-                    law,
-                    c,
-                    kind,
-                    tau,
-                    jj,
-                    jg,
-                    attract_only,
-                    om,
-                    q,
-                    fd,
-                )
-                x4 = x + du * k3x
-                v4 = v + du * k3v
-                h4 = hv + du * k3h
-                k4x, k4v, k4h, fts4, _, fs4, fsa4, hg4 = _deriv(
-                    x4,
-                    v4,
-                    h4,
-                    hg3,
-                    zc + zc_rate * du,
-                    zc_rate,
-                    c1,
-                    law,
-                    c,
-                    kind,
-                    tau,
-                    jj,
-                    jg,
-                    attract_only,
-                    om,
-                    q,
-                    fd,
-                )
-                if rec:
                     # Simpson (RK4-stage) weights: the step integrals consistent with the scheme
                     s_fv += (fts * v + 2.0 * fts2 * v2 + 2.0 * fts3 * v3 + fts4 * v4) / 6.0
                     s_dr += fd * (c0 * v + 2.0 * ch * (v2 + v3) + c1 * v4) / 6.0
                     s_v2 += (v * v + 2.0 * v2 * v2 + 2.0 * v3 * v3 + v4 * v4) / 6.0
                     s_fs += (fs + 2.0 * fs2 + 2.0 * fs3 + fs4) / 6.0
                     s_fsa += (fsa + 2.0 * fsa2 + 2.0 * fsa3 + fsa4) / 6.0
-                    s_h += (hv + hg + 2.0 * (h2 + hg2) + 2.0 * (h3 + hg3) + h4 + hg4) / 6.0
-                x += du / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
-                v += du / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-                hv += du / 6.0 * (k1h + 2.0 * k2h + 2.0 * k3h + k4h)
+                    s_h += (hv + hg1 + 2.0 * (h2 + hg2) + 2.0 * (h3 + hg3) + h4 + hg4) / 6.0
+                # x + Δ/6 (v + 2 v2 + 2 v3 + v4) = x + Δ v + Δ²/6 (k1v + k2v + k3v)
+                x = ((x + du * v) + du26 * (k1v + k2v)) + du26 * k3v
+                v += du6 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+                if kind != 0:
+                    hv += du6 * (k1h + 2.0 * k2h + 2.0 * k3h + k4h)
                 hg = hg4
             if rec and (p - n_skip + 1) % n_avg == 0:
                 n = float(n_acc)
@@ -366,3 +397,216 @@ def run_segments(
     state[2] = hv
     state[3] = hg
     return row
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_rigid_vdw(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 0, False,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_rigid_rect(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 0, True,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_kv_vdw(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 1, False,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_kv_rect(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 1, True,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_sls_vdw(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 2, False,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _run_sls_rect(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    return _run_impl(
+        state, zc_start, zc_rate, n_periods, n_skip, n_avg, n_steps, law, c,
+        tau, jj, jg, attract_only, om, q, fd, out, 2, True,
+    )  # fmt: skip
+
+
+# the specialised kernels by (surface kind, rectangular law?)
+_KERNELS = {
+    (0, False): _run_rigid_vdw,
+    (0, True): _run_rigid_rect,
+    (1, False): _run_kv_vdw,
+    (1, True): _run_kv_rect,
+    (2, False): _run_sls_vdw,
+    (2, True): _run_sls_rect,
+}
+
+
+def run_segments(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    n_periods: int,
+    n_skip: int,
+    n_avg: int,
+    n_steps: int,
+    law: int,
+    c: np.ndarray,
+    kind: int,
+    tau: float,
+    jj: float,
+    jg: float,
+    attract_only: bool,
+    om: float,
+    q: float,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    """Integrate segment after segment, carrying ``state`` = [x, x', h_v, h_g] (in place).
+
+    Segment k starts at rest-position distance ``zc_start[k]`` and moves at ``zc_rate`` (per
+    unit of u); it runs ``n_periods`` drive periods of ``n_steps`` RK4 steps, skips the first
+    ``n_skip`` and records the others in blocks of ``n_avg`` periods, one row of ``out``
+    (columns :data:`OUT_COLUMNS`) per block.  Returns the number of rows written.
+
+    Dispatches to the compiled kernel specialised for the surface ``kind`` and for the force
+    law (the van der Waals-DMT laws, codes 0 and 1, or the rectangular law, code 2): the
+    whole time loop runs in that one numba function, with no branch on the model codes.
+    """
+    try:
+        kernel = _KERNELS[(int(kind), int(law) == 2)]
+    except KeyError:
+        raise ValueError(
+            f"kind = {kind!r}: must be 0 (rigid), 1 (kelvin-voigt) or 2 (sls)"
+        ) from None
+    return int(
+        kernel(
+            state, zc_start, float(zc_rate), int(n_periods), int(n_skip), int(n_avg),
+            int(n_steps), int(law), c, float(tau), float(jj), float(jg), bool(attract_only),
+            float(om), float(q), float(fd), out,
+        )
+    )  # fmt: skip
