@@ -26,10 +26,12 @@ __all__ = [
     "Tip",
     "describe",
     "field_unit",
+    "param_field",
+    "validate_fields",
 ]
 
 
-def _f(
+def param_field(
     default: Any,
     unit: str,
     symbol: str,
@@ -38,7 +40,14 @@ def _f(
     high: float | None = None,
     *,
     low_inclusive: bool = False,
+    choices: tuple[str, ...] | None = None,
+    integer: bool = False,
 ) -> Any:
+    """A dataclass field with its unit, symbol, doc and allowed range (or choices) in metadata.
+
+    ``(low, high)`` are bounds (``None``: unbounded), ``low`` inclusive when ``low_inclusive``;
+    ``choices`` restricts a string field; ``integer`` requires an integral value.
+    """
     return field(
         default=default,
         metadata={
@@ -47,34 +56,53 @@ def _f(
             "doc": doc,
             "range": (low, high),
             "low_inclusive": low_inclusive,
+            "choices": choices,
+            "integer": integer,
         },
     )
 
 
-def _validate(obj: Any) -> None:
+_f = param_field
+
+
+def validate_fields(obj: Any) -> None:
+    """Check every field of a frozen parameter dataclass against its metadata.
+
+    Raises :class:`ValueError` naming the field, its value and the allowed range (or choices);
+    stores numbers as float (int for ``integer`` fields).
+    """
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
-        if value is None:
+        md = f.metadata
+        if md.get("choices"):
+            if value not in md["choices"]:
+                raise ValueError(f"{f.name} = {value!r}: must be one of {list(md['choices'])}")
+            continue
+        if value is None or "range" not in md:
             continue
         if isinstance(value, bool) or not isinstance(value, int | float):
-            if "range" in f.metadata:
-                raise ValueError(f"{type(obj).__name__}.{f.name} = {value!r}: must be a number")
-            continue
-        low, high = f.metadata.get("range", (None, None))
-        unit = f.metadata.get("unit", "")
+            raise ValueError(f"{type(obj).__name__}.{f.name} = {value!r}: must be a number")
+        if md.get("integer"):
+            if not math.isfinite(value) or float(value) != int(value):
+                raise ValueError(f"{f.name} = {value!r}: must be an integer")
+        low, high = md.get("range", (None, None))
+        unit = md.get("unit", "")
         ok = math.isfinite(value)
         if ok and low is not None:
-            ok = value >= low if f.metadata.get("low_inclusive") else value > low
+            ok = value >= low if md.get("low_inclusive") else value > low
         if ok and high is not None:
             ok = value < high
         if not ok:
             lo = "-inf" if low is None else f"{low:g}"
             hi = "+inf" if high is None else f"{high:g}"
-            bra = "[" if f.metadata.get("low_inclusive") else "("
+            bra = "[" if md.get("low_inclusive") else "("
             raise ValueError(
                 f"{f.name} = {value!r} {unit} is out of range: allowed {bra}{lo}, {hi}) {unit}"
             )
-        object.__setattr__(obj, f.name, float(value))
+        object.__setattr__(obj, f.name, int(value) if md.get("integer") else float(value))
+
+
+_validate = validate_fields
 
 
 def field_unit(cls: type, name: str) -> str:

@@ -92,15 +92,7 @@ def run_continuous(
     j = 0
     hh = 0.0
     tt = 0.0
-    f0 = _rhs(
-        hh,
-        tt,
-        tau,
-        vp,
-        sp,
-        static_mode,
-        continuation,
-    )
+    f0 = _rhs(hh, tt, tau, vp, sp, static_mode, continuation)
     collapse_time = -1.0
     positive = False
     n_steps = 0
@@ -131,33 +123,9 @@ def run_continuous(
         rho_max = 0.0
         for _ in range(sub):
             k1 = f0
-            k2 = _rhs(
-                hh + 0.5 * dt * k1,
-                tt + 0.5 * dt,
-                tau,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-            )
-            k3 = _rhs(
-                hh + 0.5 * dt * k2,
-                tt + 0.5 * dt,
-                tau,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-            )
-            k4 = _rhs(
-                hh + dt * k3,
-                tt + dt,
-                tau,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-            )
+            k2 = _rhs(hh + 0.5 * dt * k1, tt + 0.5 * dt, tau, vp, sp, static_mode, continuation)
+            k3 = _rhs(hh + 0.5 * dt * k2, tt + 0.5 * dt, tau, vp, sp, static_mode, continuation)
+            k4 = _rhs(hh + dt * k3, tt + dt, tau, vp, sp, static_mode, continuation)
             n_steps += 1
             d21 = k2 - k1
             if abs(d21) > 1e-10 * (abs(k1) + abs(k2)) and abs(d21) > 1e-280:
@@ -173,15 +141,7 @@ def run_continuous(
             if abs(hh) < tiny:
                 hh = 0.0  # a relaxed protuberance: keep out of denormal arithmetic
             tt = tt + dt
-            f0 = _rhs(
-                hh,
-                tt,
-                tau,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-            )
+            f0 = _rhs(hh, tt, tau, vp, sp, static_mode, continuation)
         if rejected:
             hh = h_start
             tt = t_start
