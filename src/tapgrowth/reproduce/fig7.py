@@ -169,12 +169,7 @@ def run(outdir: Path) -> FigureResult:
             cols.add(
                 variant=v.key,
                 free_amplitude_m=af,
-                time_s=r.time[idx],
-                piezo_m=r.piezo[idx],
-                height_m=r.height[idx],
-                z_m=r.z[idx],
-                amplitude_m=r.amplitude[idx],
-                residence_fraction=r.residence_fraction[idx],
+                **{name: col[idx] for name, col in r.columns().items()},
             )
             s = r.summary
             vp = r.parameters.experiment.piezo_velocity

@@ -74,12 +74,7 @@ def run(outdir: Path) -> FigureResult:
         cols.add(
             variant=key,
             continuation=cont,
-            time_s=r.time[idx],
-            piezo_m=r.piezo[idx],
-            height_m=r.height[idx],
-            z_m=r.z[idx],
-            amplitude_m=r.amplitude[idx],
-            residence_fraction=r.residence_fraction[idx],
+            **{name: col[idx] for name, col in r.columns().items()},
         )
         curves[(key, cont)] = (r.piezo[idx], r.amplitude[idx], r.height[idx])
     data = write_csv(outdir / "continuation.csv", cols.data)
