@@ -307,7 +307,9 @@ def _write_batch(
     return sorted([*files, *datasets])
 
 
-@click.command("rates")
+@click.command(
+    "rates", short_help="Growth rates of the abrupt decrease (Fig. 4), one row per curve."
+)
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
 @click.option(
     "--piezo-velocity",
@@ -458,7 +460,7 @@ def _single_curve(plan: Any) -> Any:
     return item
 
 
-@click.command("fit")
+@click.command("fit", short_help="Fit Eq. A11, A9 or a nonlinear model to retract curves.")
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
 @click.option(
     "--model",
