@@ -4,14 +4,16 @@
 
 Prints (medians of the repeats):
 
-* ns per RK4 step of the compiled loop (free, and tapping a DMT contact);
+* ns per step of the compiled loop for each scheme (``ifrk4``, the integrating-factor Lawson
+  RK4, the default; ``rk4``, classical RK4): free, tapping a DMT contact, Kelvin-Voigt surface;
 * the wall time of the standard approach-retract curve: 88 points (44 approach, 44 retract)
   × 600 periods × 512 steps per period, A_f = 10 nm, the paper's lever, rigid vdW-DMT surface;
 * the comparison at **matched amplitude accuracy** with ``solve_ivp(method="DOP853")`` on the
   same scaled equations, at three points: free oscillation (zc = 3 A_f), tapping a rigid DMT
   contact (zc = 0.85 A_f) and tapping a Kelvin-Voigt surface (zc = 0.95 A_f).  At each point
-  a converged reference amplitude (RK4, 8192 steps per period) is computed; for each target
-  relative amplitude error ε the benchmark takes the *fewest* RK4 steps per period and the
+  a converged reference amplitude (Lawson RK4, 8192 steps per period; its difference from
+  classical RK4 at 8192 steps is printed) is computed; for each scheme and each target
+  relative amplitude error ε the benchmark takes the *fewest* steps per period and the
   *loosest* DOP853 rtol (= atol, lengths in A_f) from which every finer setting tried
   reaches ε (so that no lucky cancellation of errors is rewarded), times both over the same run
   (``periods`` drive periods from the free state, lock-in over the last 100) and prints the
@@ -57,8 +59,17 @@ def _standard_zc(af: float) -> np.ndarray:
     return np.concatenate([app, app[::-1]])
 
 
+SCHEMES = ("ifrk4", "rk4")
+
+
 def _kernel(
-    system: TappingSystem, state: np.ndarray, zc: float, periods: int, steps: int, avg: int
+    system: TappingSystem,
+    state: np.ndarray,
+    zc: float,
+    periods: int,
+    steps: int,
+    avg: int,
+    scheme: str = "ifrk4",
 ) -> np.ndarray:
     a = system.kernel_args()
     out = np.empty((1, N_OUT))
@@ -81,15 +92,18 @@ def _kernel(
         a["q"],
         a["fd"],
         out,
+        scheme,
     )
     return out[0]
 
 
-def _rk4(system: TappingSystem, zc: float, periods: int, steps: int) -> tuple[float, float]:
+def _rk4(
+    system: TappingSystem, zc: float, periods: int, steps: int, scheme: str = "ifrk4"
+) -> tuple[float, float]:
     """(lock-in amplitude [A_f], wall time [s]) of one compiled run from the free state."""
     st = system.free_state()
     t0 = time.perf_counter()
-    r = _kernel(system, st, zc, periods, steps, AVG)
+    r = _kernel(system, st, zc, periods, steps, AVG, scheme)
     wall = time.perf_counter() - t0
     return math.hypot(r[1], r[2]), wall
 
@@ -158,15 +172,22 @@ def _matched(
     periods: int,
     targets: tuple[float, ...],
     rep: int,
-) -> list[tuple[float, float]]:
-    """Compare at matched accuracy at one point; returns [(target, ratio)]."""
+) -> list[tuple[str, float, int, float]]:
+    """Compare at matched accuracy at one point; returns [(scheme, target, steps, ratio)]."""
     print(f"\n== {label}: zc = {zc} A_f, {periods} periods, lock-in over the last {AVG} ==")
-    ref, _ = _rk4(system, zc, periods, REF_STEPS)
-    print(f"  reference amplitude (RK4, {REF_STEPS} steps/period): {ref:.12f} A_f")
-    rk_err: dict[int, float] = {}
-    for n in STEPS:
-        rk_err[n] = abs(_rk4(system, zc, periods, n)[0] - ref) / ref
-    print("  RK4 error by steps/period: " + ", ".join(f"{n}: {e:.1e}" for n, e in rk_err.items()))
+    ref, _ = _rk4(system, zc, periods, REF_STEPS, "ifrk4")
+    ref_rk4, _ = _rk4(system, zc, periods, REF_STEPS, "rk4")
+    print(
+        f"  reference amplitude (ifrk4, {REF_STEPS} steps/period): {ref:.12f} A_f "
+        f"(rk4 at {REF_STEPS}: {abs(ref_rk4 - ref) / ref:.1e} off)"
+    )
+    errs: dict[str, dict[int, float]] = {}
+    for scheme in SCHEMES:
+        errs[scheme] = {n: abs(_rk4(system, zc, periods, n, scheme)[0] - ref) / ref for n in STEPS}
+        print(
+            f"  {scheme} error by steps/period: "
+            + ", ".join(f"{n}: {e:.1e}" for n, e in errs[scheme].items())
+        )
     dop_err: dict[float, tuple[float, float, int]] = {}
     for rtol in RTOLS:
         amp, wall, nfev = _dop853(system, zc, periods, rtol)
@@ -182,21 +203,28 @@ def _matched(
     results = []
     for eps in targets:
         # the coarsest setting from which every finer one reaches ε (no lucky cancellation)
-        n_ok = [n for n in STEPS if all(e <= eps for m, e in rk_err.items() if m >= n)]
         r_ok = [r for r in dop_err if all(dop_err[t][0] <= eps for t in dop_err if t <= r)]
-        if not n_ok or not r_ok:
-            print(f"  target {eps:.0e}: not reached by {'RK4' if not n_ok else 'DOP853'}")
+        if not r_ok:
+            print(f"  target {eps:.0e}: not reached by DOP853")
             continue
-        n, rtol = n_ok[0], r_ok[0]
-        t_rk = statistics.median(_rk4(system, zc, periods, n)[1] for _ in range(rep))
+        rtol = r_ok[0]
         t_dop = statistics.median(_dop853(system, zc, periods, rtol)[1] for _ in range(rep))
-        ratio = t_dop / t_rk
-        print(
-            f"  target error {eps:.0e}: RK4 {n} steps/period (error {rk_err[n]:.1e}) "
-            f"{t_rk / periods * 1e6:.2f} us/period | DOP853 rtol {rtol:.0e} (error "
-            f"{dop_err[rtol][0]:.1e}) {t_dop / periods * 1e6:.0f} us/period | ratio {ratio:.0f}x"
-        )
-        results.append((eps, ratio))
+        for scheme in SCHEMES:
+            err = errs[scheme]
+            n_ok = [n for n in STEPS if all(e <= eps for m, e in err.items() if m >= n)]
+            if not n_ok:
+                print(f"  target {eps:.0e}: not reached by {scheme}")
+                continue
+            n = n_ok[0]
+            t_rk = statistics.median(_rk4(system, zc, periods, n, scheme)[1] for _ in range(rep))
+            ratio = t_dop / t_rk
+            print(
+                f"  target error {eps:.0e}: {scheme:5s} {n} steps/period (error {err[n]:.1e}) "
+                f"{t_rk / periods * 1e6:.2f} us/period | DOP853 rtol {rtol:.0e} (error "
+                f"{dop_err[rtol][0]:.1e}) {t_dop / periods * 1e6:.0f} us/period | "
+                f"ratio {ratio:.0f}x"
+            )
+            results.append((scheme, eps, n, ratio))
     return results
 
 
@@ -210,32 +238,39 @@ def main() -> None:
     af = system.free_amplitude
 
     # compile (cached) and warm up every kernel used
-    run_points(_system(64, 4), _standard_zc(af)[:2])
-    _rk4(_kv_system(), 0.95, 2, 64)
+    for scheme in SCHEMES:
+        run_points(_system(64, 4).with_(numerics=Numerics(64, 4, scheme=scheme)), [20e-9])
+        _rk4(_kv_system(), 0.95, 2, 64, scheme)
 
-    print("== compiled RK4 loop, 512 steps per period ==")
-    for label, zc in (("free (zc = 3 A_f)", 3.0), ("tapping (zc = 0.85 A_f)", 0.85)):
+    for scheme in SCHEMES:
+        print(f"== compiled loop, scheme {scheme}, 512 steps per period ==")
+        for label, s, zc in (
+            ("free (zc = 3 A_f)", system, 3.0),
+            ("tapping (zc = 0.85 A_f)", system, 0.85),
+            ("Kelvin-Voigt (zc = 0.95 A_f)", _kv_system(), 0.95),
+        ):
+            times = []
+            for _ in range(rep):
+                st = s.free_state()
+                t0 = time.perf_counter()
+                _kernel(s, st, zc, 400, 512, 100, scheme)
+                times.append(time.perf_counter() - t0)
+            ns = statistics.median(times) / (400 * 512) * 1e9
+            print(f"  ns per step, {label:30s}: {ns:7.1f}")
+
+        zc_curve = _standard_zc(af)
+        s_curve = system.with_(numerics=Numerics(512, 600, scheme=scheme))
         times = []
         for _ in range(rep):
-            st = system.free_state()
             t0 = time.perf_counter()
-            _kernel(system, st, zc, 400, 512, 100)
+            run_points(s_curve, zc_curve)
             times.append(time.perf_counter() - t0)
-        ns = statistics.median(times) / (400 * 512) * 1e9
-        print(f"  ns per step, {label:24s}: {ns:7.1f}")
-
-    zc_curve = _standard_zc(af)
-    times = []
-    for _ in range(rep):
-        t0 = time.perf_counter()
-        run_points(system, zc_curve)
-        times.append(time.perf_counter() - t0)
-    t_curve = statistics.median(times)
-    n_steps = zc_curve.size * 600 * 512
-    print(
-        f"  standard curve, 88 points x 600 periods x 512 steps ({n_steps:.3g} steps): "
-        f"{t_curve:.3f} s  ({t_curve / n_steps * 1e9:.1f} ns/step)"
-    )
+        t_curve = statistics.median(times)
+        n_steps = zc_curve.size * 600 * 512
+        print(
+            f"  standard curve, 88 points x 600 periods x 512 steps ({n_steps:.3g} steps): "
+            f"{t_curve:.3f} s  ({t_curve / n_steps * 1e9:.1f} ns/step)"
+        )
 
     periods = 200 if args.quick else 600
     targets = (1e-5, 1e-6)
@@ -245,12 +280,12 @@ def main() -> None:
         ("tapping, rigid DMT contact", system, 0.85),
         ("tapping, Kelvin-Voigt surface (J0 = 0.5 m/N, tau = 20 us)", _kv_system(), 0.95),
     ):
-        for eps, ratio in _matched(label, s, zcp, periods, targets, rep):
-            summary.append((label, eps, ratio))
+        for scheme, eps, n, ratio in _matched(label, s, zcp, periods, targets, rep):
+            summary.append((label, scheme, eps, n, ratio))
 
-    print(f"\n== speed ratio DOP853 / RK4 at matched amplitude accuracy (medians of {rep}) ==")
-    for label, eps, ratio in summary:
-        print(f"  {label:58s} error <= {eps:.0e}: {ratio:6.0f}x")
+    print(f"\n== speed ratio DOP853 / ours at matched amplitude accuracy (medians of {rep}) ==")
+    for label, scheme, eps, n, ratio in summary:
+        print(f"  {label:58s} {scheme:5s} error <= {eps:.0e}: {n:5d} steps/period {ratio:6.0f}x")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ import pytest
 
 from tapgrowth.dynamics import ContactModel, Numerics, Surface, TappingSystem
 from tapgrowth.dynamics.forces import tip_sample_force
-from tapgrowth.dynamics.integrator import N_OUT, OUT_COLUMNS, run_segments
+from tapgrowth.dynamics.integrator import DEFAULT_SCHEME, N_OUT, OUT_COLUMNS, SCHEMES, run_segments
 from tapgrowth.params import Cantilever, Tip
 from tapgrowth.physics.forces import dmt_contact_force, vdw_force
 
@@ -30,6 +30,7 @@ def _run(
     n_steps: int,
     fd: float | None = None,
     q: float | None = None,
+    scheme: str = DEFAULT_SCHEME,
 ) -> np.ndarray:
     a = system.kernel_args()
     rows = (n_periods - n_skip) // n_avg
@@ -53,6 +54,7 @@ def _run(
         a["q"] if q is None else q,
         a["fd"] if fd is None else fd,
         out,
+        scheme,
     )
     return out
 
@@ -112,9 +114,11 @@ def _energy(s: TappingSystem, state: np.ndarray, zc: float) -> float:
     return 0.5 * v * v / om**2 + 0.5 * x * x - a["c"][0] / d
 
 
-def test_energy_conserved_without_damping_and_drive() -> None:
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_energy_conserved_without_damping_and_drive(scheme: str) -> None:
     """Q → ∞, no drive, van der Waals attraction, never in contact: energy is constant up to
-    RK4's own (non-symplectic) drift, which falls as N⁻⁵ over a fixed time."""
+    RK4's own (non-symplectic) drift, which falls as N⁻⁵ over a fixed time.  The Lawson
+    scheme is exact for the linear part; its drift comes from the weak nonlinearity alone."""
     s = TappingSystem(
         tip=Tip(hamaker_constant=2e-19),
         free_amplitude=5e-9,
@@ -125,7 +129,7 @@ def test_energy_conserved_without_damping_and_drive() -> None:
     for n in (256, 512):
         state = np.array([1.0, 0.0, 0.0, 0.0])
         e0 = _energy(s, state, zc)
-        out = _run(s, state, zc, 1000, 999, 1, n, fd=0.0, q=1e15)
+        out = _run(s, state, zc, 1000, 999, 1, n, fd=0.0, q=1e15, scheme=scheme)
         assert out[0, COL["min_gap"]] > s.tip.contact_distance / s.free_amplitude
         drift.append(abs(_energy(s, state, zc) - e0) / abs(e0))
     assert drift[0] < 2e-6  # over 1000 periods
@@ -145,7 +149,7 @@ def test_rk4_convergence_order_is_four() -> None:
 
     def final(n: int) -> np.ndarray:
         st = np.array([1.0, 0.0, 0.0, 0.0])
-        _run(s, st, zc, 20, 19, 1, n)
+        _run(s, st, zc, 20, 19, 1, n, scheme="rk4")
         return st[:2].copy()
 
     ref = final(4096)
@@ -247,3 +251,78 @@ def test_sls_glassy_part_responds_instantly() -> None:
     j = 0.05 * s.cantilever.spring_constant
     assert r[COL["mean_h"]] == pytest.approx(j * r[COL["mean_fs"]], rel=1e-6)
     assert r[COL["max_h"]] - r[COL["min_h"]] > 0.1 * abs(r[COL["mean_h"]])
+
+
+def test_ifrk4_free_oscillation_is_the_exact_linear_solution() -> None:
+    """No tip-sample force (zc = 1e7 A_f): the Lawson scheme propagates the driven damped
+    oscillator exactly, steady state plus transient, to round-off at any step; classical RK4
+    at the same step is far off."""
+    cant = Cantilever(resonance_frequency=100e3, quality_factor=40.0, drive_frequency=98e3)
+    s = TappingSystem(cantilever=cant, free_amplitude=10e-9)
+    a = s.kernel_args()
+    om, q, fd = a["om"], a["q"], a["fd"]
+    x0, v0 = 0.3, -0.2
+    n_per = 7
+    # analytic: x = Re(X e^{iu}) + e^{−γu}(α cos ω_d u + β sin ω_d u)
+    big_x = om * om * fd / complex(om * om - 1.0, om / q)
+    gam = om / (2.0 * q)
+    wd = math.sqrt(om * om - gam * gam)
+    al = x0 - big_x.real
+    be = (v0 + big_x.imag + gam * al) / wd  # v_p(0) = −Im X
+    u = 2.0 * math.pi * n_per
+    env = math.exp(-gam * u)
+    cw, sw = math.cos(wd * u), math.sin(wd * u)
+    x_exact = big_x.real + env * (al * cw + be * sw)
+    v_exact = -big_x.imag + env * ((-gam * al + wd * be) * cw + (-gam * be - wd * al) * sw)
+    for n in (16, 64, 256):
+        st = np.array([x0, v0, 0.0, 0.0])
+        _run(s, st, 1e7, n_per, n_per - 1, 1, n, scheme="ifrk4")
+        assert abs(st[0] - x_exact) < 1e-13
+        assert abs(st[1] - v_exact) < 1e-13
+    st = np.array([x0, v0, 0.0, 0.0])
+    _run(s, st, 1e7, n_per, n_per - 1, 1, 16, scheme="rk4")
+    assert abs(st[0] - x_exact) > 1e-4
+
+
+def test_ifrk4_convergence_order_in_tapping() -> None:
+    """Tapping a DMT contact (kinks of the force law at a0): the Lawson scheme with its steps
+    split on the contact switch converges at about fourth order; classical RK4 near second."""
+    s = TappingSystem(free_amplitude=10e-9, cantilever=Cantilever(quality_factor=30))
+
+    def final(n: int, scheme: str) -> np.ndarray:
+        st = s.free_state()
+        out = _run(s, st, 0.85, 20, 19, 1, n, scheme=scheme)
+        assert out[0, COL["contact"]] > 0.02
+        return st[:2].copy()
+
+    ref = final(8192, "ifrk4")
+    errs = [float(np.max(np.abs(final(n, "ifrk4") - ref))) for n in (128, 256, 512)]
+    orders = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert all(p > 3.0 for p in orders), (errs, orders)
+    e_rk4 = float(np.max(np.abs(final(512, "rk4") - ref)))
+    assert errs[-1] < 0.25 * e_rk4
+
+
+@pytest.mark.parametrize(
+    ("surface", "zc"),
+    [(None, 3.0), (None, 0.85), (Surface("kelvin-voigt", 0.5, 20e-6), 0.95)],
+    ids=["free", "tapping-rigid", "tapping-kelvin-voigt"],
+)
+def test_both_schemes_agree_with_the_reference_at_the_benchmark_points(
+    surface: Surface | None, zc: float
+) -> None:
+    """The three points of benchmarks/bench_dynamics.py, shortened to 200 periods: both
+    schemes at 512 steps per period give the amplitude of a converged Lawson run (8192 steps)
+    within 1e-5."""
+    s = TappingSystem(free_amplitude=10e-9)
+    if surface is not None:
+        s = s.with_(surface=surface)
+
+    def amp(n: int, scheme: str) -> float:
+        out = _run(s, s.free_state(), zc, 200, 100, 100, n, scheme=scheme)[0]
+        return math.hypot(out[COL["X"]], out[COL["Y"]])
+
+    ref = amp(8192, "ifrk4")
+    assert amp(8192, "rk4") == pytest.approx(ref, rel=1e-7)
+    for scheme in SCHEMES:
+        assert amp(512, scheme) == pytest.approx(ref, rel=1e-5), scheme

@@ -59,6 +59,7 @@ def _compiled(s: TappingSystem, zc: float, n_periods: int, n_steps: int) -> np.n
     run_segments(
         st, np.array([zc]), 0.0, n_periods, n_periods - 1, 1, n_steps, a["law"], a["c"],
         a["kind"], a["tau"], a["jj"], a["jg"], a["attract_only"], a["om"], a["q"], a["fd"], out,
+        "rk4",
     )  # fmt: skip
     assert out[0, COL["contact"]] > 0.0  # the runs below do touch the surface
     return st[:3]

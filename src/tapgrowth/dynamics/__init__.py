@@ -2,7 +2,8 @@
 
 A point-mass cantilever driven at its drive frequency, a pluggable tip-sample force law
 (van der Waals + DMT, optional viscous contact damping, or the paper's rectangular step force),
-a rigid, Kelvin-Voigt or standard-linear-solid surface, a compiled fixed-step RK4 time loop,
+a rigid, Kelvin-Voigt or standard-linear-solid surface, a compiled fixed-step time loop
+(integrating-factor RK4 by default, classical RK4 selectable),
 lock-in demodulation, approach-retract spectroscopy (stepwise or ramp), a harmonic-balance
 solver with branch continuation for the van der Waals case, and the first-principles test of
 the paper's growth model.  SI units in the API; see :mod:`tapgrowth.dynamics.params` for the

@@ -19,12 +19,12 @@ Geometry and signs (used everywhere in :mod:`tapgrowth.dynamics`)
 
 from __future__ import annotations
 
-import dataclasses
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from tapgrowth.params import Tip
+from tapgrowth.params import param_field as _f
+from tapgrowth.params import validate_fields as _validate
 
 __all__ = [
     "FORCE_LAWS",
@@ -44,66 +44,6 @@ SURFACE_KINDS: dict[str, int] = {"rigid": 0, "kelvin-voigt": 1, "sls": 2}
 SAMPLE_FORCES: dict[str, int] = {"total": 0, "attractive": 1}
 """What force the surface feels: the whole −F_ts (Newton's third law) or only its attractive
 part (the paper's assumption that only the attraction acts on the polymer)."""
-
-
-def _f(
-    default: Any,
-    unit: str,
-    symbol: str,
-    doc: str,
-    low: float | None = None,
-    high: float | None = None,
-    *,
-    low_inclusive: bool = False,
-    choices: tuple[str, ...] | None = None,
-    integer: bool = False,
-) -> Any:
-    return field(
-        default=default,
-        metadata={
-            "unit": unit,
-            "symbol": symbol,
-            "doc": doc,
-            "range": (low, high),
-            "low_inclusive": low_inclusive,
-            "choices": choices,
-            "integer": integer,
-        },
-    )
-
-
-def _validate(obj: Any) -> None:
-    """Range, choice and type checks from the field metadata (ValueError naming the field)."""
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        md = f.metadata
-        if md.get("choices"):
-            if value not in md["choices"]:
-                raise ValueError(f"{f.name} = {value!r}: must be one of {list(md['choices'])}")
-            continue
-        if value is None:
-            continue
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"{type(obj).__name__}.{f.name} = {value!r}: must be a number")
-        if md.get("integer"):
-            if float(value) != int(value):
-                raise ValueError(f"{f.name} = {value!r}: must be an integer")
-            value = int(value)
-        low, high = md.get("range", (None, None))
-        unit = md.get("unit", "")
-        ok = math.isfinite(value)
-        if ok and low is not None:
-            ok = value >= low if md.get("low_inclusive") else value > low
-        if ok and high is not None:
-            ok = value < high
-        if not ok:
-            lo = "-inf" if low is None else f"{low:g}"
-            hi = "+inf" if high is None else f"{high:g}"
-            bra = "[" if md.get("low_inclusive") else "("
-            raise ValueError(
-                f"{f.name} = {value!r} {unit} is out of range: allowed {bra}{lo}, {hi}) {unit}"
-            )
-        object.__setattr__(obj, f.name, int(value) if md.get("integer") else float(value))
 
 
 @dataclass(frozen=True)
@@ -195,9 +135,12 @@ class Surface:
 class Numerics:
     """Fixed-step integration and lock-in settings.
 
-    ``steps_per_period`` RK4 steps per drive period; each point of a stepwise curve runs
+    ``steps_per_period`` steps per drive period; each point of a stepwise curve runs
     ``periods_per_point`` periods and demodulates the last ``averaging_periods`` of them
-    (default: the last fifth).
+    (default: the last fifth).  ``scheme``: ``"ifrk4"`` (integrating-factor Lawson RK4: the
+    driven damped oscillator and the surface relaxation propagated exactly, RK4 on the
+    tip-sample force only, steps split where the gap crosses a switch of the force law) or
+    ``"rk4"`` (classical RK4, kept for comparison).
     """
 
     steps_per_period: int = _f(
@@ -215,6 +158,8 @@ class Numerics:
         low_inclusive=True,
         integer=True,
     )
+
+    scheme: str = _f("ifrk4", "", "", "time-stepping scheme", choices=("ifrk4", "rk4"))
 
     def __post_init__(self) -> None:
         _validate(self)

@@ -89,6 +89,7 @@ def run_points(
             args["q"],
             args["fd"],
             out[sl],
+            args["scheme"],
         )
         if progress is not None:
             progress(sl.stop - sl.start)
@@ -187,6 +188,7 @@ def ramp(
         args["q"],
         args["fd"],
         out,
+        args["scheme"],
     )
     ch = _channels(system, out)
     time = out[:, 15] / w

@@ -111,6 +111,7 @@ class TappingSystem:
             "om": 1.0 / self.frequency_ratio,
             "q": c.quality_factor,
             "fd": self.drive_force / self.force_scale,
+            "scheme": self.numerics.scheme,
         }
 
     def free_state(self, amplitude: float | None = None) -> NDArray[np.float64]:
