@@ -228,13 +228,17 @@ def test_sigkilled_cli_run_resumes(tmp_path: Path) -> None:
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     points = store_path_for(out) / "points"
     deadline = time.monotonic() + 20
-    while time.monotonic() < deadline and len(list(points.glob("*.json"))) < 3:
+
+    def finished() -> int:  # complete point files only (temporary names end in .part)
+        return len([f for f in points.glob("*.json") if not f.name.startswith(".tmp-")])
+
+    while time.monotonic() < deadline and finished() < 3:
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.01)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not out.exists()
-    stored = len(list(points.glob("*.json")))
+    stored = finished()
     assert 3 <= stored < 20
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     report = json.loads(done.stdout)

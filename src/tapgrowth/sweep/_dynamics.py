@@ -12,7 +12,7 @@ when ``compliance`` is not given) and the curve's ``zc_start`` (default A_f + 12
 ``zc_stop`` (A_f − 4 nm) and ``zc_step`` (0.5 nm).
 
 Options: ``surface`` (``rigid``, ``kelvin-voigt``, ``sls``; default ``rigid``),
-``force_law``, ``sample_force``, ``retrace`` (default true).
+``force_law``, ``sample_force``, ``retrace`` (default true), ``scheme`` (``ifrk4``, ``rk4``).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ import numpy as np
 __all__ = ["check_fixed", "check_options", "parameter_units", "run_point", "summarize_curve"]
 
 _EXTRA_UNITS = {"j0_fext": "m", "zc_start": "m", "zc_stop": "m", "zc_step": "m"}
-_OPTIONS = ("surface", "force_law", "sample_force", "retrace")
+_OPTIONS = ("surface", "force_law", "sample_force", "retrace", "scheme")
 HYSTERESIS_THRESHOLD = 0.05  # of the free amplitude
 
 
@@ -47,7 +47,7 @@ def parameter_units() -> dict[str, str]:
     dyn = _require()
     out: dict[str, str] = {}
     for name, d in dyn.TappingSystem().describe().items():
-        if name in ("force_law", "kind", "sample_force"):
+        if isinstance(d["value"], str):  # choices (force_law, kind, scheme...) are options
             continue
         out[name] = str(d["unit"])
     out.update(_EXTRA_UNITS)
@@ -56,6 +56,7 @@ def parameter_units() -> dict[str, str]:
 
 def check_options(options: Mapping[str, Any]) -> None:
     """ValueError naming a bad option."""
+    from tapgrowth.dynamics.integrator import SCHEMES
     from tapgrowth.dynamics.params import FORCE_LAWS, SAMPLE_FORCES, SURFACE_KINDS
 
     choices: dict[str, tuple[Any, ...]] = {
@@ -63,6 +64,7 @@ def check_options(options: Mapping[str, Any]) -> None:
         "force_law": tuple(FORCE_LAWS),
         "sample_force": tuple(SAMPLE_FORCES),
         "retrace": (True, False),
+        "scheme": SCHEMES,
     }
     for key, value in options.items():
         if key not in choices:
@@ -114,7 +116,10 @@ def build_system(params: Mapping[str, float], options: Mapping[str, Any]) -> Any
     elif j0_fext is not None:
         raise ValueError("give compliance or j0_fext, not both")
     surface = dyn.Surface(**surf_kw)
-    numerics = dyn.Numerics(**take(dyn.Numerics))
+    numerics_kw = take(dyn.Numerics)
+    if "scheme" in options:
+        numerics_kw["scheme"] = options["scheme"]
+    numerics = dyn.Numerics(**numerics_kw)
     free_amplitude = p.pop("free_amplitude", 10e-9)
     if p:
         raise ValueError(f"model 'dynamics' has no parameter {sorted(p)[0]!r}")

@@ -78,7 +78,8 @@ def to_plain(value: Any) -> Any:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".tmp-{uuid.uuid4().hex}-{path.name}")
+    # the temporary name does not end in .json: a glob of finished files never sees it
+    tmp = path.with_name(f".tmp-{uuid.uuid4().hex}-{path.name}.part")
     with open(tmp, "w", encoding="utf-8") as fh:
         fh.write(text)
         fh.flush()
