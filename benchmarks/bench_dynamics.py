@@ -81,18 +81,8 @@ def _kernel(
         periods - avg,
         avg,
         steps,
-        a["law"],
-        a["c"],
-        a["kind"],
-        a["tau"],
-        a["jj"],
-        a["jg"],
-        a["attract_only"],
-        a["om"],
-        a["q"],
-        a["fd"],
-        out,
-        scheme,
+        out=out,
+        **{**a, "scheme": scheme},
     )
     return out[0]
 

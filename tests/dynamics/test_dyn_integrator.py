@@ -43,18 +43,13 @@ def _run(
         n_skip,
         n_avg,
         n_steps,
-        a["law"],
-        a["c"],
-        a["kind"],
-        a["tau"],
-        a["jj"],
-        a["jg"],
-        a["attract_only"],
-        a["om"],
-        a["q"] if q is None else q,
-        a["fd"] if fd is None else fd,
-        out,
-        scheme,
+        out=out,
+        **{
+            **a,
+            "scheme": scheme,
+            "q": a["q"] if q is None else q,
+            "fd": a["fd"] if fd is None else fd,
+        },
     )
     return out
 

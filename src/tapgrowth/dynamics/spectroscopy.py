@@ -78,18 +78,8 @@ def run_points(
             n_per - n_avg,
             n_avg,
             int(num.steps_per_period),
-            args["law"],
-            args["c"],
-            args["kind"],
-            args["tau"],
-            args["jj"],
-            args["jg"],
-            args["attract_only"],
-            args["om"],
-            args["q"],
-            args["fd"],
-            out[sl],
-            args["scheme"],
+            out=out[sl],
+            **args,
         )
         if progress is not None:
             progress(sl.stop - sl.start)
@@ -177,18 +167,8 @@ def ramp(
         0,
         1,
         int(system.numerics.steps_per_period),
-        args["law"],
-        args["c"],
-        args["kind"],
-        args["tau"],
-        args["jj"],
-        args["jg"],
-        args["attract_only"],
-        args["om"],
-        args["q"],
-        args["fd"],
-        out,
-        args["scheme"],
+        out=out,
+        **args,
     )
     ch = _channels(system, out)
     time = out[:, 15] / w
