@@ -58,7 +58,20 @@ CONTINUATIONS = {"physical": 0, "printed": 1}
 N_SP = 8
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def _gain(h: float, sp: np.ndarray) -> float:  # pragma: no cover - compiled
+    """The source's gain at protuberance height h: ``sp[SP_GAIN]`` times the Derjaguin factor
+    and the cylinder compliance factor where those are switched on (see
+    :func:`evaluate_source`)."""
+    gain = sp[SP_GAIN]
+    if sp[SP_DERJAGUIN_RADIUS] > 0.0:
+        gain = gain * derjaguin_factor_scalar(h, sp[SP_DERJAGUIN_RADIUS], sp[SP_DERJAGUIN_DIAMETER])
+    if sp[SP_CYLINDER_DIAMETER] > 0.0:
+        gain = gain * (1.0 + h / sp[SP_CYLINDER_DIAMETER])
+    return gain
+
+
+@numba.njit(cache=True, inline="always")
 def evaluate_source(
     z: float,
     h: float,
@@ -80,11 +93,6 @@ def evaluate_source(
     """
     free_amplitude = sp[SP_FREE_AMPLITUDE]
     cutoff = sp[SP_CUTOFF]
-    gain = sp[SP_GAIN]
-    if sp[SP_DERJAGUIN_RADIUS] > 0.0:
-        gain = gain * derjaguin_factor_scalar(h, sp[SP_DERJAGUIN_RADIUS], sp[SP_DERJAGUIN_DIAMETER])
-    if sp[SP_CYLINDER_DIAMETER] > 0.0:
-        gain = gain * (1.0 + h / sp[SP_CYLINDER_DIAMETER])
     if continuation == 0 and z < 0.0:
         amp = free_amplitude
         gap = -z
@@ -98,7 +106,7 @@ def evaluate_source(
             amp = 0.0
         phi = residence_fraction_scalar(amp, cutoff, gap) if amp > 0.0 else 1.0
         favg = cycle_average_force_scalar(amp, sp[SP_HAMAKER_RADIUS], 1.0, sp[SP_CONTACT], gap)
-        return amp, phi, gain * favg, collapsed
+        return amp, phi, _gain(h, sp) * favg, collapsed
     if gap == 0.0 and cutoff >= 2.0 * amp:
         collapsed = True
         amp = 0.5 * cutoff
@@ -108,7 +116,9 @@ def evaluate_source(
             phi = 0.0
     else:
         phi = residence_fraction_scalar(amp, cutoff, gap)
-    return amp, phi, gain * phi, collapsed
+    if phi == 0.0:  # out of reach: no force, whatever the geometry (the common case once retracted)
+        return amp, phi, sp[SP_GAIN] * phi, collapsed
+    return amp, phi, _gain(h, sp) * phi, collapsed
 
 
 def pack_source(
