@@ -40,6 +40,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -199,6 +200,70 @@ def _quadratic_initial_slope(
     return float(coef[1] / scale), float(math.sqrt(cov[1, 1]) / scale)
 
 
+@numba.njit(cache=True)
+def _window_end(
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    i0: int,
+    i_stop: int,
+    sigma: float,
+    min_points: int,
+) -> int:
+    """Last index of the longest window from i0 (≤ i_stop) with no significant curvature.
+
+    For each window end e, the parabola A = c₂u² + c₁u + c₀ is fitted by least squares on
+    u = (x − x[i0]) / (x[e] − x[i0]).  Its quadratic coefficient and variance follow from
+    the component q of u² orthogonal to span{1, u} (Gram–Schmidt; Björck, *Numerical
+    Methods for Least Squares Problems*, 1996, Sec. 2.4): c₂ = ⟨y, q⟩/⟨q, q⟩ and
+    Var c₂ = σ²/⟨q, q⟩ (the [0, 0] entry of σ²(VᵀV)⁻¹ for the Vandermonde matrix V).  A
+    window is curved when |c₂| > 3 √Var c₂; the search stops after 3 curved windows in a
+    row (one noisy point must not end it).  O(n) per window end, compiled whole.
+    """
+    e_best = i0 + min_points - 1
+    strikes = 0
+    for e in range(i0 + min_points, i_stop + 1):
+        m = e - i0 + 1
+        length = x[e] - x[i0]
+        curved = True  # a window of zero length has no curvature to test: not accepted
+        if length > 0.0:
+            # means of u, u², y over the window
+            su = 0.0
+            su2 = 0.0
+            for j in range(i0, e + 1):
+                u = (x[j] - x[i0]) / length
+                su += u
+                su2 += u * u
+            mu = su / m
+            mu2 = su2 / m
+            # p1 = u − ū; the u² coefficient on p1 (centred u²: ⟨u², p1⟩ = ⟨u² − mean, p1⟩)
+            s11 = 0.0
+            s21 = 0.0
+            for j in range(i0, e + 1):
+                u = (x[j] - x[i0]) / length
+                p1 = u - mu
+                s11 += p1 * p1
+                s21 += (u * u - mu2) * p1
+            b = s21 / s11 if s11 > 0.0 else 0.0
+            qq = 0.0
+            qy = 0.0
+            for j in range(i0, e + 1):
+                u = (x[j] - x[i0]) / length
+                q = (u * u - mu2) - b * (u - mu)
+                qq += q * q
+                qy += q * y[j]
+            if qq > 0.0:
+                c2 = qy / qq
+                curved = abs(c2) > 3.0 * math.sqrt(sigma * sigma / qq)
+        if curved:
+            strikes += 1
+            if strikes >= 3:
+                break
+            continue
+        strikes = 0
+        e_best = e
+    return e_best
+
+
 def _window(
     x: NDArray[np.float64],
     y: NDArray[np.float64],
@@ -207,29 +272,21 @@ def _window(
     sigma: float,
     min_points: int,
 ) -> tuple[tuple[float, float, float, float], int]:
-    """Longest window from i0 (≤ i_stop) with no significant curvature; its line fit."""
+    """Longest window from i0 (≤ i_stop) with no significant curvature (:func:`_window_end`);
+    its line fit (:func:`_line`)."""
     n = y.size
     i_stop = min(max(i_stop, i0 + min_points - 1), n - 1)
-    e = i0 + min_points - 1
-    best = _line(x[i0 : e + 1], y[i0 : e + 1], sigma)
-    e_best = e
-    strikes = 0
-    for e in range(i0 + min_points, i_stop + 1):
-        u = x[i0 : e + 1] - x[i0]
-        u = u / u[-1]
-        V = np.vander(u, 3)
-        coef, *_ = np.linalg.lstsq(V, y[i0 : e + 1], rcond=None)
-        cov = np.linalg.inv(V.T @ V) * sigma**2
-        if abs(coef[0]) > 3.0 * math.sqrt(cov[0, 0]):
-            # curvature: stop once it persists (3 windows in a row), so that one noisy
-            # point does not end the window (many windows are tested)
-            strikes += 1
-            if strikes >= 3:
-                break
-            continue
-        strikes = 0
-        best, e_best = _line(x[i0 : e + 1], y[i0 : e + 1], sigma), e
-    return best, e_best
+    e_best = int(
+        _window_end(
+            np.ascontiguousarray(x, dtype=np.float64),
+            np.ascontiguousarray(y, dtype=np.float64),
+            i0,
+            i_stop,
+            sigma,
+            min_points,
+        )
+    )
+    return _line(x[i0 : e_best + 1], y[i0 : e_best + 1], sigma), e_best
 
 
 def segment_growth_rate(
