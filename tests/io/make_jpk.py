@@ -24,7 +24,13 @@ are an assumption (no AC file to copy them from); the reader looks for any key e
 
 The amplitude is designed, not measured: free amplitude ``A0`` until the retract segment has
 travelled ``onset`` [m], then decreasing by ``slope`` [m of amplitude per m of travel] (a
-growth event, Fig. 4 of Aimé et al. 1999): the values the tests check against.
+growth event, Fig. 4 of Aimé et al. 1999): the values the tests check against.  In the
+template's pause (``segments/1``, ``constant-force-pause``, 3000 points in 3 s) the
+amplitude falls linearly in time, ``A0 − pause_rate·t`` with ``t_i = i·duration/num-points``
+(JPK's raster time), so that a test can check the pause's time axis.  ``drop_pause=True``
+writes the same file without its pause, as JPK writes a force file whose extended pause is
+0 s: the pause's members left out, the retract renumbered ``segments/1``,
+``force-segments.count=2``, ``extended-pause-time=0.0`` and ``extended-pause-k-length=0``.
 """
 
 from __future__ import annotations
@@ -71,6 +77,8 @@ class AcDesign:
         Drive frequency written in the header [Hz].
     drive_amplitude : float
         Drive amplitude written in the header [V].
+    pause_rate : float
+        Decrease of the amplitude per second of a pause segment [V/s] (0: constant A0).
     """
 
     a0: float = 1.5
@@ -85,6 +93,7 @@ class AcDesign:
     phase_offset: float = 0.25
     drive_frequency: float = 75312.5
     drive_amplitude: float = 0.125
+    pause_rate: float = 0.0
 
 
 AC = AcDesign()
@@ -238,20 +247,61 @@ def write_ac_force_file(
     design: AcDesign = AC,
     template: Path = SINGLE_TEMPLATE,
     member_hook: Any = None,
+    drop_pause: bool = False,
 ) -> dict[int, dict[str, np.ndarray]]:
     """Write a single AC-mode force file from ``template``; returns, per segment number,
-    the designed ``amplitude`` [V], ``phase`` [°] and ``travel`` [m] written.
+    the designed ``amplitude`` [V], ``phase`` [°] and ``travel`` [m] written (a pause also
+    its ``time`` [s]).
 
     ``member_hook(name, data) -> data or None`` may change (or, returning None, drop) a
-    member before it is written: the bad-file tests use it.
+    member before it is written: the bad-file tests use it.  ``drop_pause``: the same file
+    without its pause segments (module docstring).
     """
     with zipfile.ZipFile(template) as src:
-        return _write_ac_force_file(src, path, design, member_hook)
+        return _write_ac_force_file(src, path, design, member_hook, drop_pause)
+
+
+def _pause_free(src: zipfile.ZipFile) -> tuple[dict[str, str], str]:
+    """(old ``segments/N/`` → new folder, header.properties) of the template without its
+    pauses (the segments renumbered in order; the force settings of a 0 s extended pause)."""
+    folders: dict[int, str] = {}
+    for name in src.namelist():
+        parts = name.split("/")
+        if len(parts) > 2 and parts[0] == "segments" and parts[1].isdigit():
+            folders.setdefault(int(parts[1]), f"segments/{parts[1]}/")
+    renamed: dict[str, str] = {}
+    for n in sorted(folders):
+        seg = _props(src.read(folders[n] + "segment-header.properties"))
+        if seg.get("force-segment-header.settings.style", "") != "pause":
+            renamed[folders[n]] = f"segments/{len(renamed)}/"
+    head = src.read("header.properties").decode("latin-1")
+    pre = "force-scan-series.header.force-settings."
+    for key, value in (
+        ("force-scan-series.force-segments.count", str(len(renamed))),
+        (pre + "extended-pause-time", "0.0"),
+        (pre + "extended-pause-k-length", "0"),
+    ):
+        head = _replace_value(head, key, value)
+    return renamed, head
 
 
 def _write_ac_force_file(
-    src: zipfile.ZipFile, path: str | Path, design: AcDesign, member_hook: Any
+    src: zipfile.ZipFile,
+    path: str | Path,
+    design: AcDesign,
+    member_hook: Any,
+    drop_pause: bool = False,
 ) -> dict[int, dict[str, np.ndarray]]:
+    renamed, head_free = _pause_free(src) if drop_pause else ({}, "")
+
+    def new_name(name: str) -> str | None:
+        if not drop_pause or not name.startswith("segments/") or name == "segments/":
+            return name
+        folder = "/".join(name.split("/")[:2]) + "/"
+        if folder not in renamed:
+            return None
+        return renamed[folder] + name[len(folder) :]
+
     infos = src.infolist()
     shared_text = src.read("shared-data/header.properties").decode("latin-1")
     shared_new, n_amp = _shared_with_ac(shared_text, design)
@@ -266,12 +316,15 @@ def _write_ac_force_file(
     with zipfile.ZipFile(buf, "w") as out:
 
         def put(info: zipfile.ZipInfo, data: bytes) -> None:
+            name = new_name(info.filename)
+            if name is None:  # a pause left out
+                return
             if member_hook is not None:
-                changed = member_hook(info.filename, data)
+                changed = member_hook(name, data)
                 if changed is None:
                     return
                 data = changed
-            new = zipfile.ZipInfo(info.filename, date_time=info.date_time)
+            new = zipfile.ZipInfo(name, date_time=info.date_time)
             new.compress_type = info.compress_type
             new.external_attr = info.external_attr
             new.create_system = info.create_system
@@ -282,6 +335,9 @@ def _write_ac_force_file(
             data = src.read(name)
             if name == "shared-data/header.properties":
                 put(info, shared_new.encode("latin-1"))
+                continue
+            if name == "header.properties" and drop_pause:
+                put(info, head_free.encode("latin-1"))
                 continue
             if name.endswith("segment-header.properties"):
                 seg = _props(data)
@@ -295,15 +351,24 @@ def _write_ac_force_file(
                 continue
             put(info, data)
             folder = name.split("channels/")[0] if "/channels/" in name else None
-            if folder is not None and last.get(folder) == name:
-                segno = int(folder.rstrip("/").rsplit("/", 1)[1])
+            if folder is not None and last.get(folder) == name and new_name(folder) is not None:
+                new_folder = new_name(folder)
+                assert new_folder is not None
+                segno = int(new_folder.rstrip("/").rsplit("/", 1)[1])
                 seg = _props(src.read(folder + "segment-header.properties"))
                 z = _height(shared, seg, src.read(folder + "channels/height.dat"))
                 style = seg.get("force-segment-header.settings.style", "")
                 travel = np.abs(z - z[0])
+                extra: dict[str, np.ndarray] = {}
                 if style == "retract":
                     amp, phase = amplitude_design(travel, design)
-                else:  # approach and pauses: free amplitude
+                elif style == "pause":  # falling in time: A0 − pause_rate·t
+                    npts = int(seg["force-segment-header.num-points"])
+                    t = np.arange(npts) * (float(seg["force-segment-header.duration"]) / npts)
+                    amp = design.a0 - design.pause_rate * t
+                    phase = design.phase0 + 20.0 * (amp / design.a0 - 1.0)
+                    extra["time"] = t
+                else:  # approach: free amplitude
                     amp, phase = amplitude_design(np.zeros_like(z), design)
                 pvolts = phase / design.phase_per_volt
                 for ch, vals, m, o in (
@@ -311,7 +376,13 @@ def _write_ac_force_file(
                     ("phase", pvolts, design.phase_multiplier, design.phase_offset),
                 ):
                     put(_like(info, folder + f"channels/{ch}.dat"), _encode(vals, m, o))
-                written[segno] = {"amplitude": amp, "phase": phase, "travel": travel, "z": z}
+                written[segno] = {
+                    "amplitude": amp,
+                    "phase": phase,
+                    "travel": travel,
+                    "z": z,
+                    **extra,
+                }
     Path(path).write_bytes(buf.getvalue())
     return written
 

@@ -291,7 +291,9 @@ def test_ac_amplitude_and_phase_calibrated(ac_file):
     cs = READER.read(path)
     assert cs.format == "jpk" and len(cs) == 1
     c = cs[0]
-    assert [s.kind for s in c.segments] == ["approach", "retract"]
+    # the pause between them is a segment of the curve (a dwell), the sweeps are unchanged
+    assert [s.kind for s in c.sweeps] == ["approach", "retract"]
+    assert [s.kind for s in c.segments] == ["approach", "pause", "retract"]
     ret = c.retract
     w = written[2]  # segments/2 is the retract (segments/1 the pause)
     assert ret.amplitude_unit == "m"

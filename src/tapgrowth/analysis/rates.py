@@ -299,6 +299,11 @@ def segment_growth_rate(
     max_drop_fraction: float = 0.5,
 ) -> GrowthRate:
     """Fig. 4 growth rate of one retract segment (procedure in the module docstring)."""
+    if not segment.is_sweep:
+        raise DataError(
+            f"a {segment.kind} segment is not a sweep (its x axis is time): growth rates "
+            "use approach/retract segments only"
+        )
     unit = segment.amplitude_unit
     x = segment.travel()
     y = segment.amplitude

@@ -109,7 +109,8 @@ def format_rows() -> list[dict[str, Any]]:
 
 
 def segment_rows(curve: Any) -> list[dict[str, Any]]:
-    """One row per segment: kind, points, piezo range, amplitude range, channels."""
+    """One row per segment: kind, points, piezo range (a dwell, pause or modulation: its
+    duration, the piezo held), amplitude range, channels."""
     from tapgrowth.units import format_si
 
     rows = []
@@ -122,6 +123,9 @@ def segment_rows(curve: Any) -> list[dict[str, Any]]:
                 "points": s.n_points,
                 "piezo": (
                     f"{format_si(float(s.piezo[0]), 'm')} → {format_si(float(s.piezo[-1]), 'm')}"
+                    if s.is_sweep
+                    else f"held {format_si(float(s.duration or 0.0), 's')}"
+                    + (f" ({s.metadata['jpk.type']})" if s.metadata.get("jpk.type") else "")
                 ),
                 "amplitude": (
                     f"{format_si(amin, 'm')} … {format_si(amax, 'm')}"

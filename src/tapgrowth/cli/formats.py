@@ -90,9 +90,14 @@ def describe_lines(d: dict[str, Any]) -> list[str]:
             ch = ", ".join(f"{k} [{u}]" for k, u in s["channels"].items())
             z0, z1 = s["piezo_range_m"]
             a0, a1 = s["amplitude_range"]
+            if s["kind"] in ("pause", "modulation"):  # a dwell: its x axis is time
+                what = f" ({s['type']})" if s.get("type") else ""
+                x = f"duration {_fmt(s['duration_s'], 's')}{what}, "
+                x += f"piezo {_fmt(z0, 'm')} → {_fmt(z1, 'm')}"
+            else:
+                x = f"piezo {_fmt(z0, 'm')} → {_fmt(z1, 'm')}"
             lines.append(
-                f"    {s['kind']:8s} {s['n_points']:6d} pts  piezo {_fmt(z0, 'm')} → "
-                f"{_fmt(z1, 'm')}  amplitude {a0:.4g} … {a1:.4g} "
+                f"    {s['kind']:8s} {s['n_points']:6d} pts  {x}  amplitude {a0:.4g} … {a1:.4g} "
                 f"{c['amplitude_unit']}  channels: {ch}"
             )
     if not d.get("usable", True):

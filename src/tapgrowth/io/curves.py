@@ -2,7 +2,8 @@
 
 A file (:class:`CurveSet`) holds one or more curves (:class:`Curve`, e.g. the 5 repeated
 curves of a WSxM series or the pixels of a force-volume map); a curve holds segments
-(:class:`Segment`: approach, retract, or a single segment of unknown direction).
+(:class:`Segment`): sweeps (approach, retract, or a single sweep of unknown direction) and
+dwells (pause, modulation: the piezo held while time runs).
 
 Conventions
 -----------
@@ -17,6 +18,11 @@ Conventions
   sensitivity [m/V] and records it in ``metadata.calibration``.
 * ``time`` [s] is present only where the file has it (a time channel, or a total acquisition
   time in the header).  Without it, the analysis takes t = travel / v_p.
+* A **pause** or **modulation** segment (JPK: the piezo at rest, or oscillated, between or
+  around the sweeps) has time as its x axis: its ``time`` is required and strictly
+  increasing, its ``piezo`` is whatever the piezo channel recorded (held, so nearly
+  constant: not monotonic).  Growth rates and fits use the sweeps only (they ask
+  :meth:`Curve.segment` for the retract); every channel of a dwell is kept.
 """
 
 from __future__ import annotations
@@ -33,7 +39,9 @@ from numpy.typing import NDArray
 from tapgrowth.errors import DataError, ParameterError
 
 __all__ = [
+    "DWELL_KINDS",
     "SEGMENT_KINDS",
+    "SWEEP_KINDS",
     "Curve",
     "CurveMetadata",
     "CurveSet",
@@ -41,9 +49,14 @@ __all__ = [
     "estimate_noise",
 ]
 
-#: Segment kinds: ``approach`` (sample moving towards the tip), ``retract`` (away), or
+#: Sweep kinds: ``approach`` (sample moving towards the tip), ``retract`` (away), or
 #: ``unknown`` (a single monotonic sweep whose direction the file does not state).
-SEGMENT_KINDS = ("approach", "retract", "unknown")
+SWEEP_KINDS = ("approach", "retract", "unknown")
+#: Dwell kinds: ``pause`` (piezo held, time running) and ``modulation`` (piezo held at a mean
+#: position and modulated): x axis time, piezo not monotonic.
+DWELL_KINDS = ("pause", "modulation")
+#: Every segment kind.
+SEGMENT_KINDS = SWEEP_KINDS + DWELL_KINDS
 
 #: Fewer points than this in a segment is "too few points" for any analysis.
 MIN_POINTS = 8
@@ -62,14 +75,16 @@ def _as_array(name: str, values: Any, n: int | None = None) -> FloatArray:
 
 @dataclass(frozen=True)
 class Segment:
-    """One monotonic sweep of the piezo, arrays in acquisition order.
+    """One segment of a curve, arrays in acquisition order: a monotonic sweep of the piezo,
+    or a dwell (pause, modulation) against time.
 
     Attributes
     ----------
     kind : str
-        ``approach``, ``retract`` or ``unknown``.
+        ``approach``, ``retract``, ``unknown`` (sweeps) or ``pause``, ``modulation`` (dwells).
     piezo : ndarray
-        Piezo (sample) displacement [m], strictly monotonic.
+        Piezo (sample) displacement [m]: strictly monotonic in a sweep; as recorded (held)
+        in a dwell.
     amplitude : ndarray
         Oscillation amplitude [m] (or [V] when ``amplitude_unit == "V"``, uncalibrated).
     amplitude_unit : str
@@ -82,6 +97,9 @@ class Segment:
         Static deflection / normal force channel, in ``deflection_unit``, if recorded.
     deflection_unit : str
         Unit of ``deflection`` (``"m"``, ``"N"`` or ``"V"``; empty when absent).
+    metadata : mapping
+        What the file says of the segment (text, no unit conversion): e.g. ``jpk.style``,
+        ``jpk.type`` (``constant-force-pause``), ``jpk.segment`` (its number in the file).
     """
 
     kind: str
@@ -92,10 +110,13 @@ class Segment:
     phase: FloatArray | None = None
     deflection: FloatArray | None = None
     deflection_unit: str = ""
+    metadata: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.kind not in SEGMENT_KINDS:
             raise DataError(f"segment kind {self.kind!r}: expected one of {SEGMENT_KINDS}")
+        if self.kind in DWELL_KINDS and self.time is None:
+            raise DataError(f"{self.kind} segment without a time axis (its x axis is time)")
         piezo = _as_array("piezo", self.piezo)
         n = piezo.size
         object.__setattr__(self, "piezo", piezo)
@@ -106,6 +127,11 @@ class Segment:
                 object.__setattr__(self, name, _as_array(name, v, n))
         if self.amplitude_unit not in ("m", "V"):
             raise DataError(f"amplitude unit {self.amplitude_unit!r}: expected 'm' or 'V'")
+
+    @property
+    def is_sweep(self) -> bool:
+        """Whether the segment is a sweep of the piezo (approach, retract, unknown)."""
+        return self.kind in SWEEP_KINDS
 
     @property
     def n_points(self) -> int:
@@ -127,8 +153,8 @@ class Segment:
         return None
 
     def velocity(self) -> float | None:
-        """Mean piezo speed from the time channel [m/s], None without time."""
-        if self.time is None or self.time[-1] == self.time[0]:
+        """Mean piezo speed from the time channel [m/s]; None without time or in a dwell."""
+        if not self.is_sweep or self.time is None or self.time[-1] == self.time[0]:
             return None
         return float(abs(self.piezo[-1] - self.piezo[0]) / abs(self.time[-1] - self.time[0]))
 
@@ -145,19 +171,32 @@ class Segment:
 
     def summary_dict(self) -> dict[str, Any]:
         """What ``inspect`` shows of the segment: kind, points, channels, piezo range [m],
-        amplitude range (in the amplitude's unit), duration [s] (None without a time)."""
-        return {
+        amplitude range (in the amplitude's unit), duration [s] (None without a time) and,
+        where the file states it, its own type (``type``: JPK ``constant-force-pause``)."""
+        d: dict[str, Any] = {
             "kind": self.kind,
             "n_points": self.n_points,
             "channels": self.channels(),
             "piezo_range_m": [float(self.piezo[0]), float(self.piezo[-1])],
             "amplitude_range": [float(np.nanmin(self.amplitude)), float(np.nanmax(self.amplitude))],
-            "duration_s": float(self.time[-1] - self.time[0]) if self.time is not None else None,
+            "duration_s": self.duration,
         }
+        if "jpk.type" in self.metadata:
+            d["type"] = self.metadata["jpk.type"]
+        return d
+
+    @property
+    def duration(self) -> float | None:
+        """Time from the first to the last sample [s] (None without a time axis)."""
+        return float(self.time[-1] - self.time[0]) if self.time is not None else None
 
     def validate(self, source: str = "") -> None:
-        """Raise :class:`DataError` for NaN, too few points or a non-monotonic piezo."""
+        """Raise :class:`DataError` for NaN, too few points or a non-monotonic piezo (sweeps),
+        a time axis that does not increase (dwells: their x axis)."""
         where = f"{source}: " if source else ""
+        if not self.is_sweep:
+            self._validate_dwell(where)
+            return
         if self.n_points < MIN_POINTS:
             raise DataError(
                 f"{where}{self.kind} segment has {self.n_points} points, "
@@ -174,6 +213,23 @@ class Segment:
             raise DataError(
                 f"{where}{self.kind} segment: piezo displacement is not monotonic "
                 f"(direction changes at point {i + 1})"
+            )
+
+    def _validate_dwell(self, where: str) -> None:
+        if self.n_points < 1:
+            raise DataError(f"{where}{self.kind} segment has no point")
+        for name in ("piezo", "amplitude", "time", "phase", "deflection"):
+            v = getattr(self, name)
+            if v is not None and not np.all(np.isfinite(v)):
+                i = int(np.flatnonzero(~np.isfinite(v))[0])
+                raise DataError(f"{where}{self.kind} segment: {name} is NaN/inf at point {i}")
+        assert self.time is not None  # __post_init__
+        d = np.diff(self.time)
+        if np.any(d <= 0):
+            i = int(np.flatnonzero(d <= 0)[0])
+            raise DataError(
+                f"{where}{self.kind} segment: time does not increase at point {i + 1} "
+                "(a dwell's x axis is time)"
             )
 
     def scaled_amplitude(self, factor: float, unit: str) -> Segment:
@@ -276,14 +332,29 @@ class Curve:
             "metadata": self.metadata.summary(),
         }
 
+    @property
+    def sweeps(self) -> tuple[Segment, ...]:
+        """The sweeps (approach, retract, unknown), in acquisition order: no dwell."""
+        return tuple(s for s in self.segments if s.is_sweep)
+
     def segment(self, kind: str) -> Segment:
-        """The first segment of ``kind``; ``retract`` falls back to a lone ``unknown`` one."""
+        """The first segment of ``kind``; ``retract`` falls back to a lone ``unknown`` sweep.
+
+        Growth rates and fits ask for ``retract`` (or ``approach``): a curve that holds only
+        dwells (pause, modulation) says so.
+        """
         for s in self.segments:
             if s.kind == kind:
                 return s
-        if kind == "retract" and len(self.segments) == 1 and self.segments[0].kind == "unknown":
-            return self.segments[0]
+        sweeps = self.sweeps
+        if kind == "retract" and len(sweeps) == 1 and sweeps[0].kind == "unknown":
+            return sweeps[0]
         kinds = ", ".join(s.kind for s in self.segments)
+        if not sweeps:
+            raise DataError(
+                f"{self.metadata.source}: curve {self.label} holds only {kinds} segments "
+                f"(no approach or retract sweep): growth rates and fits need a {kind} sweep"
+            )
         raise DataError(
             f"{self.metadata.source}: curve {self.label} has no {kind} segment (segments: {kinds})"
         )

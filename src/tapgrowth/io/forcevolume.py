@@ -16,10 +16,12 @@ variable               dimensions           meaning (``units`` attribute)
                        (y, x, sample)
 ``phase`` (optional)   (y, x, sample)       phase; ``rad`` or ``deg``
 ``deflection`` (opt.)  (y, x, sample)       static deflection; ``m``, ``N`` or ``V``
-``segment`` (opt.)     (sample)             0 approach, 1 retract, 2 unknown
-                                            (``flag_values``/``flag_meanings``); absent:
-                                            one segment of unknown direction, analysed
-                                            as the retract
+``segment`` (opt.)     (sample)             0 approach, 1 retract, 2 unknown, 3 pause,
+                                            4 modulation (``flag_values``/
+                                            ``flag_meanings``); absent: one segment of
+                                            unknown direction, analysed as the retract;
+                                            a pause or modulation needs ``time`` (its
+                                            x axis)
 ``free_amplitude``     (y, x)               A_f per pixel (optional); same unit family
 (optional)                                  as ``amplitude``
 ``y``, ``x`` (coords)  (y), (x)             pixel positions (optional), a length unit
@@ -62,7 +64,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.errors import DataError, MissingExtraError, ParameterError
-from tapgrowth.io.curves import Curve, CurveMetadata, CurveSet, Segment
+from tapgrowth.io.curves import DWELL_KINDS, Curve, CurveMetadata, CurveSet, Segment
 
 __all__ = [
     "FORMAT_NAME",
@@ -79,8 +81,9 @@ __all__ = [
 
 FORMAT_NAME = "force-volume"
 FORMAT_VERSION = 1
-#: segment code -> kind, in the ``segment`` variable
-SEGMENT_CODES = {0: "approach", 1: "retract", 2: "unknown"}
+#: segment code -> kind, in the ``segment`` variable (every kind of
+#: :data:`tapgrowth.io.curves.SEGMENT_KINDS`; a test checks that none is missing)
+SEGMENT_CODES = {0: "approach", 1: "retract", 2: "unknown", 3: "pause", 4: "modulation"}
 _HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 _SUFFIXES = {".nc", ".nc4", ".h5", ".hdf5", ".cdf"}
 _META_ATTRS = {
@@ -430,9 +433,16 @@ def _open(f: Any, src: str, sensitivity: float | None, invert: bool | None) -> F
             raise DataError(f"{src}: segment has {seg.size} samples, amplitude {ns}")
         bad = set(np.unique(seg).tolist()) - set(SEGMENT_CODES)
         if bad:
-            raise DataError(f"{src}: segment codes {sorted(bad)} unknown (0, 1, 2)")
+            known = ", ".join(f"{k} {v}" for k, v in SEGMENT_CODES.items())
+            raise DataError(f"{src}: segment codes {sorted(bad)} unknown ({known})")
         edges = [0, *(np.flatnonzero(np.diff(seg)) + 1).tolist(), ns]
         kinds_list = [(SEGMENT_CODES[int(seg[a])], a, b) for a, b in itertools.pairwise(edges)]
+        dwells = sorted({k for k, _a, _b in kinds_list if k in DWELL_KINDS})
+        if dwells and "time" not in names:
+            raise DataError(
+                f"{src}: {' and '.join(dwells)} segments without a time variable "
+                "(the x axis of a dwell is time)"
+            )
     else:
         kinds_list = [("unknown", 0, ns)]
     md: dict[str, Any] = {"source": src, "format": "forcevolume"}
@@ -557,7 +567,9 @@ def write_force_volume(
     phase, deflection : array (ny, nx, n_samples), optional
         Phase [rad]; deflection in ``deflection_unit`` (m, N or V).
     segment : array of str or int (n_samples,), optional
-        Segment of each sample: ``approach``/``retract``/``unknown`` or codes 0/1/2.
+        Segment of each sample: a kind (``approach``, ``retract``, ``unknown``, ``pause``,
+        ``modulation``) or its code in :data:`SEGMENT_CODES` (0–4); a pause or modulation
+        needs ``time``.
     free_amplitude : float or array (ny, nx), optional
         A_f [m] (or [V]) for all pixels or per pixel.
     piezo_velocity, spring_constant, resonance_frequency, quality_factor, sensitivity : float
@@ -600,17 +612,22 @@ def write_force_volume(
             try:
                 s = np.array([codes[str(v)] for v in s])
             except KeyError as exc:
-                raise ParameterError(
-                    f"segment {exc}: expected approach, retract or unknown"
-                ) from None
+                raise ParameterError(f"segment {exc}: expected one of {', '.join(codes)}") from None
         if s.shape != (ns,):
             raise ParameterError(f"segment: shape {s.shape}, expected ({ns},)")
+        bad = set(np.unique(s).tolist()) - set(SEGMENT_CODES)
+        if bad:
+            raise ParameterError(
+                f"segment codes {sorted(bad)}: expected codes of {dict(SEGMENT_CODES)}"
+            )
+        if time is None and any(SEGMENT_CODES[int(c)] in DWELL_KINDS for c in np.unique(s)):
+            raise ParameterError("segment: a pause or modulation needs time (its x axis)")
         data["segment"] = (
             ("sample",),
             s.astype(np.int8),
             {
-                "flag_values": np.array([0, 1, 2], np.int8),
-                "flag_meanings": "approach retract unknown",
+                "flag_values": np.array(list(SEGMENT_CODES), np.int8),
+                "flag_meanings": " ".join(SEGMENT_CODES.values()),
             },
         )
     gattrs: dict[str, Any] = {

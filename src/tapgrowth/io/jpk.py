@@ -37,11 +37,16 @@ afmformats on the channels afmformats reads.  The layout (``docs/formats-jpk.md`
 
 Mapping to the curve model (:mod:`tapgrowth.io.curves`):
 
-* segments **extend → approach**, **retract → retract**.  Pause and modulation segments
-  (the piezo at rest or oscillating: not a sweep) are read and listed by
-  :meth:`JpkFile.segments` with their style and type, and in the curve header
-  (``jpk.segments``), but are not segments of the :class:`~tapgrowth.io.curves.Curve`
-  (the curve model's segments are sweeps).
+* segments **extend → approach**, **retract → retract**, **pause → pause**,
+  **modulation → modulation**, in the file's order, each with its number, style and type
+  (``settings.segment-settings.type``: ``constant-force-pause``...) in the segment's
+  ``metadata`` (``jpk.segment``, ``jpk.style``, ``jpk.type``) and listed in the curve
+  header (``jpk.segments``).  A pause or a modulation is a dwell of the curve model: its x
+  axis is time (``t_i = i·duration/num-points``, or the ``time`` channel), its piezo the
+  height channel as recorded (held: no straight-line fit), every channel kept; growth
+  rates and fits use the extend and retract segments only.  A dwell without a piezo or an
+  amplitude channel, or without a duration, is left out of the curve and the header says
+  why (``jpk.skipped``).
 * **piezo** from ``height`` (the piezo height, default slot ``calibrated``), else the
   measured height channels; where the channel is not strictly monotonic (a quantised or
   noisy sensor) it is replaced by its least-squares straight line against the sample
@@ -149,6 +154,8 @@ _DEFLECTION = "vDeflection"
 _AMPLITUDE = "amplitude"
 _PHASE = "phase"
 _KINDS = {"extend": "approach", "retract": "retract"}
+#: segment styles kept as dwells of the curve model (x axis time), style -> kind
+_DWELLS = {"pause": "pause", "modulation": "modulation"}
 _LENGTH_UNITS = {"m": 1.0}
 _DEGREE_UNITS = {"°", "deg", "degree", "degrees"}
 _MAX_CHAIN = 64
@@ -503,7 +510,8 @@ class JpkSegment:
     type : str
         ``settings.segment-settings.type`` (``z-extend-force``, ``constant-height-pause``...).
     kind : str or None
-        Curve-model kind: ``approach`` (extend), ``retract``, None (pause, modulation).
+        Curve-model sweep kind: ``approach`` (extend), ``retract``; None for a segment that
+        is not a sweep (pause, modulation: see :attr:`curve_kind`).
     n_points : int
         Samples (``num-points``).
     duration : float or None
@@ -526,6 +534,16 @@ class JpkSegment:
     channels: tuple[str, ...]
     header: Mapping[str, str] = field(repr=False)
     own_header: Mapping[str, str] = field(repr=False, default_factory=dict)
+
+    @property
+    def curve_kind(self) -> str | None:
+        """The kind of the segment in the curve model: a sweep's :attr:`kind`, ``pause`` or
+        ``modulation`` for a dwell, None for a style the model does not know."""
+        return self.kind or _DWELLS.get(self.style)
+
+    def segment_metadata(self) -> dict[str, str]:
+        """``{jpk.segment, jpk.style, jpk.type}``: what a curve segment keeps of the file's."""
+        return {"jpk.segment": str(self.number), "jpk.style": self.style, "jpk.type": self.type}
 
 
 def _number(props: Mapping[str, str], *keys: str) -> float | None:
@@ -863,19 +881,34 @@ class JpkFile:
         index = self.indexes[k]
         segs = self.segments(index)
         sweeps = [s for s in segs if s.kind is not None]
-        if not sweeps:
+        kept = [s for s in segs if s.curve_kind is not None]
+        if not kept:
             styles = ", ".join(s.style for s in segs)
-            raise DataError(f"{self.path}: no extend or retract segment (segments: {styles})")
-        if not any(_AMPLITUDE in s.channels for s in sweeps):
+            raise DataError(
+                f"{self.path}: no extend, retract, pause or modulation segment (segments: {styles})"
+            )
+        if not any(_AMPLITUDE in s.channels for s in (sweeps or kept)):
             raise DataError(self._refusal())
         out: list[Segment] = []
         fitted: list[str] = []
+        skipped: list[str] = []
         amp_unit = ""
         sens: float | None = None
         calibration: list[str] = []
         defl_conv: ChannelConversion | None = None
-        for s in sweeps:
+        for s in kept:
+            dwell = s.kind is None
             zname = next((c for c in PIEZO_CHANNELS if c in s.channels), None)
+            why = ""
+            if dwell and zname is None:
+                why = "no piezo channel"
+            elif dwell and _AMPLITUDE not in s.channels:
+                why = "no amplitude channel"
+            elif dwell and "time" not in s.channels and self._time(s) is None:
+                why = "no duration or num-points: no time axis"
+            if why:
+                skipped.append(f"segment {s.number} ({s.style}): {why}")
+                continue
             if zname is None:
                 raise DataError(
                     f"{self.path}: segment {s.number} ({s.style}) has no piezo channel "
@@ -944,14 +977,16 @@ class JpkFile:
                     None,
                 )
             )
-            if self._piezo == "fit" or (self._piezo == "auto" and not _monotonic(z)):
+            if not dwell and (
+                self._piezo == "fit" or (self._piezo == "auto" and not _monotonic(z))
+            ):
                 fit = _straight(z) if z.size >= 2 else z
                 rms = float(np.sqrt(np.mean((z - fit) ** 2))) if z.size else 0.0
                 fitted.append(f"segment {s.number} ({s.kind}): rms {rms:.3g} m")
                 z = fit
             out.append(
                 Segment(
-                    kind=s.kind or "unknown",
+                    kind=s.curve_kind or "unknown",
                     piezo=z,
                     amplitude=a,
                     amplitude_unit=amp_unit,
@@ -959,9 +994,14 @@ class JpkFile:
                     phase=phase,
                     deflection=defl,
                     deflection_unit=dunit,
+                    metadata=s.segment_metadata(),
                 )
             )
-        return self._make_curve(k, index, segs, sweeps, out, sens, calibration, defl_conv, fitted)
+        if not out:
+            raise DataError(f"{self.path}: no segment could be read ({'; '.join(skipped)})")
+        return self._make_curve(
+            k, index, segs, sweeps or kept, out, sens, calibration, defl_conv, fitted, skipped
+        )
 
     def _time(self, s: JpkSegment) -> FloatArray | None:
         if s.duration is None or s.n_points <= 0:
@@ -980,7 +1020,13 @@ class JpkFile:
         extra: dict[str, str] = {}
         extra["jpk.segments"] = "; ".join(
             f"{s.number} {s.style} ({s.type or '?'}): "
-            + (s.kind if s.kind else "not a sweep, not in the curve")
+            + (
+                s.kind
+                if s.kind
+                else f"not a sweep, a {s.curve_kind} segment (x axis time)"
+                if s.curve_kind
+                else "not a sweep, not in the curve"
+            )
             for s in segs
         )
         extra["jpk.channels"] = ", ".join(dict.fromkeys(c for s in segs for c in s.channels))
@@ -1037,12 +1083,15 @@ class JpkFile:
         calibration: Sequence[str],
         defl_conv: ChannelConversion | None,
         fitted: Sequence[str],
+        skipped: Sequence[str] = (),
     ) -> Curve:
         retract = next((s for s in sweeps if s.kind == "retract"), sweeps[-1])
         fields, extra = self.metadata(segs, defl_conv)
         # the file header is the CurveSet's; a curve keeps its own (a map's 16384 curves
         # must not each hold a copy of every shared key)
         header: dict[str, str] = {**retract.own_header, **extra}
+        if skipped:
+            header["jpk.skipped"] = "; ".join(skipped)
         if fitted:
             header["tapgrowth.piezo"] = (
                 "straight-line fit of the piezo channel against the sample index "
@@ -1112,7 +1161,7 @@ class JpkFile:
                     "number": s.number,
                     "style": s.style,
                     "type": s.type,
-                    "kind": s.kind,
+                    "kind": s.curve_kind,
                     "n_points": s.n_points,
                     "duration": s.duration,
                     "channels": chans,
@@ -1180,9 +1229,10 @@ def _inspect(f: JpkFile, sensitivity: float | None) -> dict[str, Any]:
                 "number": s.number,
                 "style": s.style,
                 "type": s.type,
-                "kind": s.kind,
+                "kind": s.curve_kind,
                 "n_points": s.n_points,
                 "duration_s": s.duration,
+                "channels": list(s.channels),
             }
             for s in segs
         ],
@@ -1360,8 +1410,8 @@ class JpkReader:
     title: str = "JPK Instruments force file, force map, QI data/series (native reader)"
     suffixes: tuple[str, ...] = SUFFIXES
     reads: str = (
-        "amplitude [m or V], phase, vDeflection, height, time; extend/retract segments "
-        "(pause and modulation listed); maps pixel by pixel"
+        "amplitude [m or V], phase, vDeflection, height, time; extend/retract sweeps and "
+        "pause/modulation dwells (against time); maps pixel by pixel"
     )
     extra: str | None = None
 

@@ -27,7 +27,9 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "figure_fit",
     "figure_fit_parameters",
+    "figure_measured_curve",
     "plot_batch_map",
+    "plot_dwells",
     "plot_fit",
     "plot_fit_parameter",
     "plot_fit_residuals",
@@ -47,13 +49,15 @@ def _axes(ax: Axes | None, figsize: tuple[float, float] = (6.4, 4.2)) -> Axes:
 def plot_measured_curve(
     curve: Curve, ax: Axes | None = None, *, rate: GrowthRate | None = None, **kwargs: Any
 ) -> Axes:
-    """Amplitude [nm, or V uncalibrated] against piezo displacement [nm] for every segment;
-    the growth-rate window of ``rate`` (Fig. 4) drawn over the retract if given."""
+    """Amplitude [nm, or V uncalibrated] against piezo displacement [nm] for every sweep
+    (approach, retract); the growth-rate window of ``rate`` (Fig. 4) drawn over the retract
+    if given.  Dwells (pause, modulation: the piezo held) are not drawn here: their x axis is
+    time (:func:`plot_dwells`, :func:`figure_measured_curve`)."""
     ax = _axes(ax)
     unit = curve.amplitude_unit
     ys = NM if unit == "m" else 1.0
     style = {"marker": ".", "ls": "none", "ms": 2.5, **kwargs}
-    for s in curve.segments:
+    for s in curve.sweeps:
         ax.plot(s.piezo * NM, s.amplitude * ys, label=s.kind, **style)
     if rate is not None and rate.ok:
         seg = curve.retract
@@ -71,6 +75,38 @@ def plot_measured_curve(
     ax.set_title(f"{Path(curve.metadata.source).name} curve {curve.label}", fontsize=9)
     ax.legend(fontsize=8)
     return ax
+
+
+def plot_dwells(curve: Curve, ax: Axes | None = None, **kwargs: Any) -> Axes:
+    """Amplitude [nm, or V uncalibrated] against time [s] from the start of each dwell
+    (pause, modulation) of ``curve``: the x axis of a segment in which the piezo is held."""
+    ax = _axes(ax)
+    unit = curve.amplitude_unit
+    ys = NM if unit == "m" else 1.0
+    style = {"marker": ".", "ls": "none", "ms": 2.5, **kwargs}
+    for s in curve.segments:
+        if s.is_sweep or s.time is None:
+            continue
+        what = s.metadata.get("jpk.type") or s.kind
+        number = s.metadata.get("jpk.segment")
+        label = f"{s.kind} ({what})" + (f", segment {number}" if number else "")
+        ax.plot(s.time - s.time[0], s.amplitude * ys, label=label, **style)
+    ax.set_xlabel("time since the start of the dwell [s]")
+    ax.set_ylabel(f"amplitude [{'nm' if unit == 'm' else unit}]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def figure_measured_curve(curve: Curve, *, rate: GrowthRate | None = None) -> Figure:
+    """:func:`plot_measured_curve` (the sweeps against the piezo), and beside it
+    :func:`plot_dwells` (the pauses and modulations against time) when the curve has any."""
+    has_dwell = any(not s.is_sweep for s in curve.segments)
+    if not has_dwell:
+        return plot_measured_curve(curve, rate=rate).figure  # type: ignore[return-value]
+    fig, (ax, axd) = pyplot().subplots(1, 2, figsize=(10.4, 4.2), layout="constrained")
+    plot_measured_curve(curve, ax, rate=rate)
+    plot_dwells(curve, axd)
+    return fig  # type: ignore[no-any-return]
 
 
 def plot_fit(fit: FitResult, ax: Axes | None = None, **kwargs: Any) -> Axes:
