@@ -47,8 +47,17 @@ import numpy as np
 DATA = Path(__file__).parents[1] / "data"
 SINGLE_TEMPLATE = DATA / "fmt-jpk-cc_pr14-polymergel-2021.06.30.jpk-force"
 MAP_TEMPLATE = DATA / "fmt-jpk-fd_map2x2_extracted.jpk-force-map"
+#: a real QI series (one pixel of a QI map, as JPK exports it): the pixel header of QI data
+QI_SERIES_TEMPLATE = DATA / "fmt-jpk-fd_qi-data-2021.04.13.jpk-qi-series"
 
-__all__ = ["AC", "AcDesign", "amplitude_design", "write_ac_force_file", "write_ac_force_map"]
+__all__ = [
+    "AC",
+    "AcDesign",
+    "amplitude_design",
+    "write_ac_force_file",
+    "write_ac_force_map",
+    "write_ac_qi_data",
+]
 
 
 @dataclass(frozen=True)
@@ -415,8 +424,10 @@ def write_ac_force_map(
     seed: int = 0,
     noise: float = 2e-3,
     template: Path = MAP_TEMPLATE,
+    qi: bool = False,
 ) -> dict[str, Any]:
-    """Write an ``ny`` × ``nx`` AC-mode force map in the layout of ``template``.
+    """Write an ``ny`` × ``nx`` AC-mode force map in the layout of ``template``
+    (``qi=True``: a QI data map, :func:`write_ac_qi_data`).
 
     Every pixel has an extend and a retract segment of ``n_points`` over ``z_length`` [m]
     in ``duration`` [s] (the template's segment headers with these values), channels
@@ -438,6 +449,10 @@ def write_ac_force_map(
         ("force-scan-map.indexes.max", str(ny * nx - 1)),
     ):
         head_t = _replace_value(head_t, k, v)
+    pos_key = "force-scan-series.header.position-index"
+    if qi:
+        head_t, index_t = _qi_headers(head_t)
+        pos_key = "quantitative-imaging-series.header.position-index"
     shared_new, n_amp = _shared_with_ac(shared_b.decode("latin-1"), design)
     shared = _props(shared_new.encode("latin-1"))
     drop = ("hDeflection", "error", "capacitiveSensorHeight")
@@ -497,9 +512,9 @@ def write_ac_force_map(
         put("header.properties", head_t.encode("latin-1"), infos["header.properties"])
         for kk in range(ny * nx):
             iy, ix = divmod(kk, nx)
-            if iy % 2:  # the template's grid is scanned back and forth
+            if iy % 2 and not qi:  # the force map's grid is scanned back and forth
                 ix = nx - 1 - ix
-            ih = _replace_value(index_t, "force-scan-series.header.position-index", str(kk))
+            ih = _replace_value(index_t, pos_key, str(kk))
             put(f"index/{kk}/", b"", dir_info)
             put(f"index/{kk}/header.properties", ih.encode("latin-1"), infos["header.properties"])
             put(f"index/{kk}/segments/", b"", dir_info)
@@ -534,6 +549,49 @@ def write_ac_force_map(
             infos["shared-data/header.properties"],
         )
     return {"onset": onset, "slope": slope, "z_length": z_length, "duration": duration}
+
+
+def _qi_headers(map_header: str) -> tuple[str, str]:
+    """(file header, pixel header template) of a QI data map.
+
+    The file header is the force map's with JPK's QI names: ``jpk-data-file=
+    spm-quantitative-image-data-file``, ``type=quantitative-imaging-map``, every
+    ``force-scan-map.*`` key as ``quantitative-imaging-map.*`` (the names afmformats'
+    ``jpk_meta`` tables and other public QI readers look up: ``...indexes.min/max``,
+    ``...position-pattern.grid.ilength/jlength/xcenter/ulength...``), the pattern numbered
+    ``left-to-right`` and not scanned back and forth (a QI map records every line in the
+    same direction).  The pixel header is the real QI series' own ``header.properties``
+    (``quantitative-imaging-series.header.position-index``, the QI settings) without its
+    file-level lines.
+    """
+    lines = []
+    for line in map_header.split("\n"):
+        if line.startswith("jpk-data-file="):
+            line = "jpk-data-file=spm-quantitative-image-data-file"
+        elif line.startswith("type="):
+            line = "type=quantitative-imaging-map"
+        elif line.startswith("force-scan-map."):
+            line = "quantitative-imaging-map." + line[len("force-scan-map.") :]
+        if line.startswith("quantitative-imaging-map.position-pattern.back-and-forth="):
+            line = "quantitative-imaging-map.position-pattern.back-and-forth=false"
+            lines.append(line)
+            line = "quantitative-imaging-map.position-pattern.numbering=left-to-right"
+        lines.append(line)
+    with zipfile.ZipFile(QI_SERIES_TEMPLATE) as z:
+        series = z.read("header.properties").decode("latin-1")
+    drop = ("jpk-data-file=", "file-format-version=", "file-format-features=")
+    pixel = "\n".join(ln for ln in series.split("\n") if not ln.startswith(drop))
+    return "\n".join(lines), pixel
+
+
+def write_ac_qi_data(path: str | Path, ny: int, nx: int, **kwargs: Any) -> dict[str, Any]:
+    """Write an ``ny`` × ``nx`` AC-mode ``.jpk-qi-data`` map (:func:`write_ac_force_map`'s
+    pixels and channels; the QI file and pixel headers of :func:`_qi_headers`).
+
+    No public ``.jpk-qi-data`` file exists: this is synthetic, built on the layout of the
+    real force map and the real QI series (``docs/formats-jpk.md``).
+    """
+    return write_ac_force_map(path, ny, nx, qi=True, **kwargs)
 
 
 def expand_shared(props: Mapping[str, str], shared: Mapping[str, str]) -> dict[str, str]:
