@@ -242,6 +242,11 @@ def parse_properties(data: bytes | str, source: str = "") -> dict[str, str]:
     text = data.decode("latin-1") if isinstance(data, bytes | bytearray) else str(data)
     out: dict[str, str] = {}
     for line in _logical_lines(text):
+        if "\\" not in line:  # no escape: the same grammar, a much cheaper pattern
+            m = _PLAIN_KEY_RE.match(line)
+            assert m is not None
+            out[m.group(1)] = line[m.end() :]
+            continue
         m = _KEY_RE.match(line)
         assert m is not None  # the pattern matches any line (possibly empty)
         key, rest = m.group(1), line[m.end() :]
@@ -252,6 +257,8 @@ def parse_properties(data: bytes | str, source: str = "") -> dict[str, str]:
 #: a key (up to the first unescaped ``=``, ``:`` or blank), then blanks, at most one ``=``
 #: or ``:``, and blanks (``java.util.Properties.load``)
 _KEY_RE = re.compile(r"((?:\\.?|[^\\=: \t\f])*)[ \t\f]*[=:]?[ \t\f]*")
+#: the same for a line without a backslash (nothing to unescape)
+_PLAIN_KEY_RE = re.compile(r"([^=: \t\f]*)[ \t\f]*[=:]?[ \t\f]*")
 
 
 def shared_index(shared: Mapping[str, str]) -> dict[str, list[tuple[str, str]]]:
