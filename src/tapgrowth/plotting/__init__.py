@@ -1,13 +1,14 @@
 """Plotting: the only subpackage that imports matplotlib (lazily: importing it does not).
 
 One convention for every plot (:mod:`~tapgrowth.plotting.growth`, ``curves``, ``dynamics``,
-``sweep``, ``reproduce``)::
+``sweep``, ``inference``, ``panels``, ``reproduce``)::
 
     plot_<thing>(result, ax=None, **kwargs) -> Axes
 
 draws one result into ``ax`` (a new figure when None) and returns the Axes; ``kwargs`` go to
 the matplotlib call that draws the data.  Multi-panel figures are ``figure_<thing>(...) ->
-Figure``, composed of ``plot_*`` panels.  Results' ``.plot(ax=None)`` methods delegate here.
+Figure``, composed of ``plot_*`` panels (the reproduce figures' panels are in
+:mod:`~tapgrowth.plotting.panels`).  Results' ``.plot(ax=None)`` methods delegate here.
 
 Every figure becomes bytes through one renderer, :func:`render_png` (one resolution,
 :data:`DPI`; no metadata that changes between runs, so a figure renders to the same bytes
