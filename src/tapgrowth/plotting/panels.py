@@ -365,20 +365,11 @@ def plot_periodic_force(d: Mapping[str, Any], ax: Axes | None = None, **kwargs: 
         lw=1.0,
         label="rectangular pulse, height F_ext(0.165 nm)",
     )
-    ax.axhline(
-        d["static_rect"] * NM,
-        color="tab:blue",
-        ls="--",
-        lw=1.0,
-        label=f"static part F_ext τres/T = {d['static_rect'] * NM:.3g} nN",
-    )
-    ax.axhline(
-        d["static_exact"] * NM,
-        color="black",
-        ls=":",
-        lw=1.2,
-        label=f"exact cycle average = {d['static_exact'] * NM:.3g} nN",
-    )
+    for value, color, ls, lw, name in (
+        (d["static_rect"], "tab:blue", "--", 1.0, "static part F_ext τres/T"),
+        (d["static_exact"], "black", ":", 1.2, "exact cycle average"),
+    ):
+        ax.axhline(value * NM, color=color, ls=ls, lw=lw, label=f"{name} = {value * NM:.3g} nN")
     ax.set_xlabel("t / T")
     ax.set_ylabel("force on the sample [nN]")
     ax.set_ylim(top=d["f_contact"] * NM * 1.6)
