@@ -33,6 +33,7 @@ from tapgrowth.plotting.panels import (
     plot_rates,
     plot_series_convergence,
     plot_static_force,
+    variant_style,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -185,7 +186,7 @@ def figure_continuation(
             x, amp, h = curves[(key, cont)]
             style: dict[str, Any] = {"alpha": alpha}
             if cont == "printed":
-                style["lw"] = VARIANT_STYLES.get(key, {}).get("lw", 1.0) + 1.2
+                style["lw"] = variant_style(key)["lw"] + 1.2
             lab = f"{label}, {cont}"
             amplitude.append(ModelCurve(x, amp, key, lab, style=style))
             height.append(ModelCurve(x, h, key, lab, style=style))
