@@ -1,7 +1,8 @@
 """The multi-panel ``figure_*`` functions lay panels out and draw no data themselves: read from
 their source (``ast``), a figure function (and any private helper of its module it calls)
 makes no drawing call (``ax.plot(``, ``ax.semilogy(``, ``pcolormesh``, ...) and calls at least
-one ``plot_*`` panel.  Titles, limits, legends and text are layout and allowed."""
+one ``plot_*`` panel; those of ``plotting/reproduce.py`` also make their own axes.  Titles,
+limits, legends and text are layout and allowed."""
 
 from __future__ import annotations
 
@@ -74,8 +75,13 @@ def _callee(call: ast.Call) -> str | None:
     return None
 
 
-def violations(source: str, module: str = "m") -> dict[str, list[str]]:
-    """``figure_*`` name → what is wrong with it (drawing calls, no panel) in ``source``."""
+#: the calls that make the axes of a figure
+MAKES_AXES = frozenset({"subplots", "subplot_mosaic", "add_subplot", "add_axes"})
+
+
+def violations(source: str, module: str = "m", *, makes_axes: bool = False) -> dict[str, list[str]]:
+    """``figure_*`` name → what is wrong with it in ``source``: drawing calls, no panel, and
+    with ``makes_axes`` no axes made (by itself or a private helper it calls)."""
     tree = ast.parse(source)
     functions = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
     out: dict[str, list[str]] = {}
@@ -84,6 +90,7 @@ def violations(source: str, module: str = "m") -> dict[str, list[str]]:
             continue
         bad: list[str] = []
         panels = 0
+        axes = False
         todo, seen = [fn], {name}
         while todo:
             node = todo.pop()
@@ -95,6 +102,7 @@ def violations(source: str, module: str = "m") -> dict[str, list[str]]:
                     bad.append(f"{module}:{call.lineno}: {node.name} calls .{callee}(")
                 if callee.startswith("plot_"):
                     panels += 1
+                axes = axes or callee in MAKES_AXES
                 if (
                     isinstance(call.func, ast.Name)
                     and callee.startswith("_")
@@ -105,6 +113,8 @@ def violations(source: str, module: str = "m") -> dict[str, list[str]]:
                     todo.append(functions[callee])
         if not panels:
             bad.append(f"{module}: {name} calls no plot_* panel")
+        if makes_axes and not axes:
+            bad.append(f"{module}: {name} makes no axes")
         if bad:
             out[name] = bad
     return out
@@ -126,7 +136,14 @@ def figure_helper(ax):
 def figure_no_panel(fig, ax):
     ax.set_title("t")
 
-def figure_ok(fig, axes):
+def figure_borrowed_axes(axes):
+    plot_thing(axes[0])
+
+def _layout():
+    return pyplot().subplots(1, 2)
+
+def figure_ok():
+    fig, axes = _layout()
     a = plot_thing(axes[0])
     a.set_title("(a)")
     a.legend()
@@ -136,13 +153,15 @@ def figure_ok(fig, axes):
     v = violations(src)
     assert sorted(v) == ["figure_direct", "figure_helper", "figure_no_panel"]
     assert ".plot(" in v["figure_direct"][0] and ".semilogy(" in v["figure_helper"][0]
+    v = violations(src, makes_axes=True)
+    assert "makes no axes" in v["figure_borrowed_axes"][0] and "figure_ok" not in v
 
 
 def test_reproduce_figures_are_composed_of_panels() -> None:
     source = (PLOTTING / "reproduce.py").read_text(encoding="utf-8")
     n_figures = source.count("\ndef figure_")
     assert n_figures >= 9
-    v = violations(source, "reproduce.py")
+    v = violations(source, "reproduce.py", makes_axes=True)
     assert not v, "\n".join(line for lines in v.values() for line in lines)
 
 
