@@ -63,7 +63,7 @@ def _gain(h: float, sp: np.ndarray) -> float:  # pragma: no cover - compiled
     """The source's gain at protuberance height h: ``sp[SP_GAIN]`` times the Derjaguin factor
     and the cylinder compliance factor where those are switched on (see
     :func:`evaluate_source`)."""
-    gain = sp[SP_GAIN]
+    gain: float = sp[SP_GAIN]
     if sp[SP_DERJAGUIN_RADIUS] > 0.0:
         gain = gain * derjaguin_factor_scalar(h, sp[SP_DERJAGUIN_RADIUS], sp[SP_DERJAGUIN_DIAMETER])
     if sp[SP_CYLINDER_DIAMETER] > 0.0:
