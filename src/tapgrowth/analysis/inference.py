@@ -61,6 +61,7 @@ __all__ = [
     "TAU_FACTOR",
     "UNBOUNDED_FACTOR",
     "Posterior",
+    "check_run",
     "log_likelihood_pointwise",
     "parse_priors",
     "posterior_problem",
@@ -138,14 +139,22 @@ def prior_bounds(
 
 
 def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
-    """χ²(θ) for arrays of parameter sets: the compiled closed form for a11/a9 with every
-    parameter free (:mod:`tapgrowth.analysis.linear_likelihood`), else the problem's own
-    vectorised residual."""
+    """χ²(θ) for arrays of parameter sets ``(n, k)``: one compiled call for all of them —
+    the closed form for a11/a9 with every parameter free
+    (:mod:`tapgrowth.analysis.linear_likelihood`), the core's integrator in a compiled loop
+    for kv/map (:mod:`tapgrowth.analysis.kv_likelihood`, the fixed parameters filled in) —
+    else the problem's own vectorised residual."""
+    from tapgrowth.analysis.kv_likelihood import (
+        NONLINEAR_MODELS,
+        PARAMETERS,
+        make_setup,
+        nonlinear_chi2,
+    )
     from tapgrowth.analysis.linear_likelihood import LINEAR_MODELS, linear_chi2
 
     name = problem.model.name
+    ctx = problem.context
     if name in LINEAR_MODELS and problem.free == ("p", "beta", "alpha"):
-        ctx = problem.context
 
         def fast(theta: FloatArray) -> FloatArray:
             return linear_chi2(
@@ -159,12 +168,48 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
             )
 
         return fast
+    if name in NONLINEAR_MODELS and problem.model.names == PARAMETERS:
+        setup = make_setup(problem.t, ctx.free_amplitude, ctx.piezo_velocity)
+        free_cols = [PARAMETERS.index(n) for n in problem.free]
+        full0 = np.array([problem.fixed.get(n, math.nan) for n in PARAMETERS])
+
+        def nonlinear(theta: FloatArray) -> FloatArray:
+            th = np.atleast_2d(np.asarray(theta, dtype=np.float64))
+            full = np.repeat(full0[None, :], th.shape[0], axis=0)
+            full[:, free_cols] = th
+            return nonlinear_chi2(
+                name,
+                full,
+                problem.t,
+                problem.z,
+                problem.sigma,
+                ctx.free_amplitude,
+                ctx.piezo_velocity,
+                setup,
+            )
+
+        return nonlinear
     return problem.chi2
 
 
 def _log_posterior(problem: FitProblem, bounds: FloatArray) -> Callable[[FloatArray], FloatArray]:
     """ln p(θ | data) up to a constant, for an array of parameter sets ``(n, k)``: −χ²/2
-    inside the prior box, −∞ outside (emcee's ``vectorize=True`` form)."""
+    inside the prior box, −∞ outside (emcee's ``vectorize=True`` form).  For a11/a9 with
+    every parameter free, the prior test and χ² are one compiled call
+    (:func:`~tapgrowth.analysis.linear_likelihood.linear_log_posterior`)."""
+    from tapgrowth.analysis.linear_likelihood import LINEAR_MODELS, linear_log_posterior
+
+    name = problem.model.name
+    if name in LINEAR_MODELS and problem.free == ("p", "beta", "alpha"):
+        t = np.ascontiguousarray(problem.t, dtype=np.float64)
+        z = np.ascontiguousarray(problem.z, dtype=np.float64)
+        b = np.ascontiguousarray(bounds, dtype=np.float64)
+        af, vp = problem.context.free_amplitude, problem.context.piezo_velocity
+
+        def linear(theta: FloatArray) -> FloatArray:
+            return linear_log_posterior(name, theta, b, t, z, problem.sigma, af, vp)
+
+        return linear
     lo, hi = bounds[:, 0], bounds[:, 1]
     chi2 = _chi2_function(problem)
 
@@ -426,7 +471,9 @@ def posterior_problem(fit: FitResult, fix: Mapping[str, float] | None = None) ->
     )
 
 
-def _check_run(walkers: int, steps: int, burn: int, k: int) -> None:
+def check_run(walkers: int, steps: int, burn: int, k: int) -> None:
+    """Refuse a run of ``walkers`` × ``steps`` (``burn`` discarded) for ``k`` free parameters
+    that the sampler cannot make (:class:`ParameterError` naming the values)."""
     if walkers < 2 * k or walkers % 2:
         raise ParameterError(
             f"walkers = {walkers}: need an even number ≥ {2 * k} (twice the {k} parameters)"
@@ -497,7 +544,7 @@ def sample_posterior(
     k = len(problem.free)
     if k == 0:
         raise ParameterError(f"model {model}: every parameter is fixed, nothing to sample")
-    _check_run(walkers, steps, burn, k)
+    check_run(walkers, steps, burn, k)
     bounds = prior_bounds(problem, priors)
     rng = np.random.default_rng(seed)
     p0 = _start_ball(fit, problem, bounds, walkers, rng)

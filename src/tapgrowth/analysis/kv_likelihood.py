@@ -1,0 +1,194 @@
+"""χ² of the nonlinear fit models (``kv``: the continuous Kelvin-Voigt model; ``map``: the
+cycle map of Eqs. 12-14, elapsed reading) for many parameter sets in one compiled call: the
+log-likelihood a posterior sampler evaluates for every walker of every step.
+
+The model is the one the registry's function evaluates
+(:func:`tapgrowth.analysis.fit_models` ``kv`` / ``map``): for each parameter set
+(J0·F_ext, τN, d_c, α) the core's compiled integrator —
+:func:`tapgrowth.growth.continuous.run_continuous` (adaptive RK4 of τN dh/dt + h =
+J0·F_ext τ_res(A_f − z)/T, z = h − v_p t, exact residence of Eq. 12) or
+:func:`tapgrowth.growth.cyclemap.run_map` — with the defaults of
+:func:`tapgrowth.growth.simulate` used there (rectangular static force, physical
+continuation, ``on_collapse="saturate"``, no Derjaguin factor, contact stiffness), for
+``duration = max(t_last, 2T)`` with T the default drive period; then h interpolated
+linearly at the data times (``np.interp``) and z_model = h − α v_p t,
+r = (z − z_model)/σ, a non-finite residual counted as 1e6 σ, as in
+:meth:`~tapgrowth.analysis.fit_models.FitProblem.residual`.  What the compiled loop saves
+is, per parameter set, the Python of :func:`~tapgrowth.growth.simulate` (a validated
+:class:`~tapgrowth.params.GrowthParameters`, the result's summary and arrays): about a
+third of the cost of a set on the Sec. IV curve.
+
+A parameter set outside the ranges :class:`~tapgrowth.params.GrowthParameters` accepts
+(where :func:`~tapgrowth.growth.simulate` would refuse it) has χ² = +∞: a sampler rejects it.
+A test checks the χ² against :meth:`~tapgrowth.analysis.fit_models.FitProblem.chi2` (the
+registry's own path through :func:`~tapgrowth.growth.simulate`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from tapgrowth.errors import ParameterError
+from tapgrowth.growth.continuous import run_continuous
+from tapgrowth.growth.cyclemap import READINGS, run_map
+from tapgrowth.growth.source import SP_CUTOFF, SP_GAIN, pack_source
+
+__all__ = ["NONLINEAR_MODELS", "PARAMETERS", "nonlinear_chi2", "valid_ranges"]
+
+FloatArray = NDArray[np.float64]
+
+#: model name -> kernel flag of the compiled loop
+NONLINEAR_MODELS = {"kv": 0, "map": 1}
+#: the columns of a full parameter set, the registry's order
+PARAMETERS = ("j0_fext", "relaxation_time", "cutoff_distance", "alpha")
+
+
+@numba.njit(cache=True)
+def _chi2(
+    theta: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    lo_inclusive: NDArray[np.bool_],
+    t: FloatArray,
+    z: FloatArray,
+    sigma: float,
+    sp0: FloatArray,
+    n_cycles: int,
+    period: float,
+    vp: float,
+    model: int,
+    reading: int,
+) -> FloatArray:  # pragma: no cover - compiled
+    n = theta.shape[0]
+    out = np.empty(n)
+    sp = sp0.copy()
+    for i in range(n):
+        ok = True
+        for k in range(3):
+            v = theta[i, k]
+            if (
+                not math.isfinite(v)
+                or v > hi[k]
+                or v < lo[k]
+                or (v == lo[k] and not lo_inclusive[k])
+            ):
+                ok = False
+        if not ok or not math.isfinite(theta[i, 3]):
+            out[i] = math.inf
+            continue
+        j0, tau, dc, alpha = theta[i, 0], theta[i, 1], theta[i, 2], theta[i, 3]
+        sp[SP_GAIN] = j0
+        sp[SP_CUTOFF] = dc
+        if model == 0:
+            m, tk, hk, _, _, _, _, _ = run_continuous(
+                n_cycles, 0, period, tau, vp, sp, 0, 0, False, True
+            )
+            hm = np.interp(t, tk[: m + 1], hk[: m + 1])
+        else:
+            m, hk, _, _, _, _ = run_map(n_cycles, period, tau, vp, sp, 0, 0, reading, False, True)
+            hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
+        slope = alpha * vp
+        acc = 0.0
+        for j in range(t.size):
+            r = (z[j] - (hm[j] - slope * t[j])) / sigma
+            if not math.isfinite(r):
+                r = 1e6
+            acc += r * r
+        out[i] = acc
+    return out
+
+
+def valid_ranges() -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """(low, high, low inclusive) of J0·F_ext [m], τN [s] and d_c [m]: the ranges of
+    :class:`~tapgrowth.params.Polymer` and :class:`~tapgrowth.params.Tip` (high inclusive)."""
+    from tapgrowth.params import Polymer, Tip, flat_fields
+
+    table = flat_fields(Polymer, Tip)
+    lo, hi, inc = [], [], []
+    for name in PARAMETERS[:3]:
+        md = table[name][1].metadata
+        a, b = md["range"]
+        lo.append(-math.inf if a is None else float(a))
+        hi.append(math.inf if b is None else float(b))
+        inc.append(bool(md.get("low_inclusive")))
+    return np.array(lo), np.array(hi), np.array(inc, dtype=np.bool_)
+
+
+class _Setup:
+    """What the compiled loop needs besides the parameter sets (built once per problem)."""
+
+    def __init__(self, t: FloatArray, free_amplitude: float, piezo_velocity: float) -> None:
+        from tapgrowth.growth import MAX_CYCLES
+        from tapgrowth.params import GrowthParameters
+
+        base = GrowthParameters().replace(
+            free_amplitude=free_amplitude, piezo_velocity=piezo_velocity
+        )
+        period = base.cantilever.period
+        duration = max(float(np.max(t)) if t.size else 0.0, 2.0 * period)
+        n = math.ceil(duration / period - 1e-9)
+        if n > MAX_CYCLES:
+            raise ParameterError(f"duration = {duration!r} s is {n} cycles, more than {MAX_CYCLES}")
+        tip = base.tip
+        self.period = period
+        self.n_cycles = n
+        self.sp0 = pack_source(
+            free_amplitude,
+            tip.cutoff_distance,
+            tip.contact_distance,
+            tip.hamaker_constant * tip.tip_radius,
+            base.polymer.j0_fext,
+        )
+        self.ranges = valid_ranges()
+
+
+def nonlinear_chi2(
+    model: str,
+    theta: FloatArray,
+    t: FloatArray,
+    z: FloatArray,
+    sigma: float,
+    free_amplitude: float,
+    piezo_velocity: float,
+    setup: Any = None,
+) -> FloatArray:
+    """χ² of ``model`` (``kv`` or ``map``) for parameter sets ``theta`` of shape (n, 4)
+    (J0·F_ext [m], τN [s], d_c [m], α [1]: :data:`PARAMETERS`) on the points (t [s], z [m],
+    σ [m]): shape (n,); +∞ for a set outside :func:`valid_ranges`.  ``setup``: the object
+    :func:`make_setup` returns for these points (built here when None)."""
+    if model not in NONLINEAR_MODELS:
+        raise ParameterError(f"model = {model!r}: must be one of {', '.join(NONLINEAR_MODELS)}")
+    tt = np.ascontiguousarray(t, dtype=np.float64)
+    s = setup if setup is not None else make_setup(tt, free_amplitude, piezo_velocity)
+    th = np.ascontiguousarray(np.atleast_2d(theta), dtype=np.float64)
+    if th.shape[-1] != len(PARAMETERS):
+        raise ParameterError(f"theta: shape {th.shape}, expected (n, 4) for {PARAMETERS}")
+    lo, hi, inc = s.ranges
+    return np.asarray(
+        _chi2(
+            th,
+            lo,
+            hi,
+            inc,
+            tt,
+            np.ascontiguousarray(z, dtype=np.float64),
+            float(sigma),
+            s.sp0,
+            s.n_cycles,
+            s.period,
+            float(piezo_velocity),
+            NONLINEAR_MODELS[model],
+            READINGS["elapsed"],
+        )
+    )
+
+
+def make_setup(t: FloatArray, free_amplitude: float, piezo_velocity: float) -> Any:
+    """The fixed part of :func:`nonlinear_chi2` for points at times ``t`` [s]: the default
+    parameters' packed source at A_f, the drive period and the number of cycles."""
+    return _Setup(np.asarray(t, dtype=np.float64), float(free_amplitude), float(piezo_velocity))
