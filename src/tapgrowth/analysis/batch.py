@@ -20,11 +20,19 @@ fits                ``model``, ``free_amplitude`` [m], ``piezo_velocity`` [m/s],
                     ``n_points``, ``reduced_chi2``, and for each parameter NAME of the
                     model (:data:`~tapgrowth.analysis.fit_models.FIT_MODELS`) ``NAME`` and
                     ``NAME_stderr`` [SI]; None / NaN where failed
+fits, mcmc          also ``converged`` (bool), ``acceptance_fraction``,
+                    ``n_effective_min``, ``rhat_max``, ``mcmc_message`` and for each
+                    parameter ``NAME_median``, ``NAME_q16``, ``NAME_q84``, ``NAME_q025``,
+                    ``NAME_q975`` [SI] (the keys of ``"posterior"`` in ``fit --json``;
+                    NaN for a fixed parameter)
+fits, profile       also ``NAME_verdict``, ``NAME_profile_lower``, ``NAME_profile_upper``
+                    (:func:`~tapgrowth.analysis.identifiability.identifiability`)
 rates               the fields of :class:`~tapgrowth.analysis.rates.GrowthRate`
 ==================  =============================================================
 
 :func:`nest_fit_row` turns a fit row into the JSON form of ``tapgrowth fit --json`` for
-batches (``parameters: {NAME: {"value", "stderr"}}``).
+batches (``parameters: {NAME: {"value", "stderr"}}``, and ``posterior``, ``diagnostics``,
+``identifiability`` when sampled / profiled).
 """
 
 from __future__ import annotations
@@ -49,6 +57,9 @@ from tapgrowth.errors import DataError, ParameterError
 from tapgrowth.io.curves import Curve
 
 __all__ = [
+    "METHODS",
+    "POSTERIOR_KEYS",
+    "PROFILE_KEYS",
     "BatchPlan",
     "LoadFailure",
     "MapInfo",
@@ -61,15 +72,25 @@ __all__ = [
     "plan_batch",
     "reason_key",
     "require_some_ok",
+    "row_columns",
     "rows_table",
     "run_batch",
     "short_reason",
     "single_curve",
+    "uncertainty_row",
 ]
 
 KINDS = ("rates", "fit")
+METHODS = ("leastsq", "mcmc")
 _BASE = ("file", "curve", "y", "x", "status", "reason")
 _FIT_INFO = ("model", "free_amplitude", "piezo_velocity", "t0", "n_points", "reduced_chi2")
+#: the per-parameter posterior columns NAME_KEY: the keys of ``"posterior"`` in ``fit --json``
+POSTERIOR_KEYS = ("median", "q16", "q84", "q025", "q975")
+_MCMC_INFO = ("converged", "acceptance_fraction", "n_effective_min", "rhat_max", "mcmc_message")
+#: the per-parameter profile columns NAME_KEY
+PROFILE_KEYS = ("verdict", "profile_lower", "profile_upper")
+#: columns that hold text or a flag (None where failed), not numbers
+_NOT_NUMBERS = ("converged", "mcmc_message")
 
 
 @dataclass(frozen=True)
@@ -255,18 +276,29 @@ def require_some_ok(rows: Sequence[Mapping[str, Any]], what: str = "analysed") -
 # ---------------------------------------------------------------- rows
 
 
-def columns(kind: str, model: str = "a11") -> list[str]:
-    """The keys of every row of a ``kind`` batch (``rates`` or ``fit`` with ``model``)."""
+def columns(
+    kind: str, model: str = "a11", *, method: str = "leastsq", profile: bool = False
+) -> list[str]:
+    """The keys of every row of a ``kind`` batch (``rates`` or ``fit`` with ``model``; a
+    fit's ``method`` ``leastsq`` or ``mcmc`` and ``profile`` add their columns)."""
     if kind == "fit":
         from tapgrowth.analysis.fit_models import fit_model
 
-        pars = [k for n in fit_model(model).names for k in (n, f"{n}_stderr")]
-        return [*_BASE, *_FIT_INFO, *pars]
+        if method not in METHODS:
+            raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+        names = fit_model(model).names
+        pars = [k for n in names for k in (n, f"{n}_stderr")]
+        cols = [*_BASE, *_FIT_INFO, *pars]
+        if method == "mcmc":
+            cols += [*_MCMC_INFO, *(f"{n}_{q}" for n in names for q in POSTERIOR_KEYS)]
+        if profile:
+            cols += [f"{n}_{k}" for n in names for k in PROFILE_KEYS]
+        return cols
     if kind == "rates":
         from tapgrowth.analysis.rates import GrowthRate
 
-        names = [f.name for f in dataclasses.fields(GrowthRate) if f.name not in _BASE]
-        return [*_BASE, *names]
+        fields = [f.name for f in dataclasses.fields(GrowthRate) if f.name not in _BASE]
+        return [*_BASE, *fields]
     raise ParameterError(f"kind = {kind!r}: must be one of {KINDS}")
 
 
@@ -282,13 +314,19 @@ def _where(item: Item) -> dict[str, Any]:
     return {"file": item.metadata.source, "curve": item.label, "y": y, "x": x}
 
 
-def _complete(row: Mapping[str, Any], kind: str, model: str) -> dict[str, Any]:
-    cols = columns(kind, model)
+def _complete(
+    row: Mapping[str, Any],
+    kind: str,
+    model: str,
+    method: str = "leastsq",
+    profile: bool = False,
+) -> dict[str, Any]:
+    cols = columns(kind, model, method=method, profile=profile)
     out: dict[str, Any] = {}
     for k in cols:
         if k in row:
             out[k] = row[k]
-        elif k in _BASE or k.endswith("_stderr") or k == "model":
+        elif k in _BASE or k.endswith(("_stderr", "_verdict")) or k == "model" or k in _NOT_NUMBERS:
             out[k] = None
         else:
             out[k] = math.nan
@@ -299,24 +337,115 @@ def _complete(row: Mapping[str, Any], kind: str, model: str) -> dict[str, Any]:
     return out
 
 
-def failure_row(item: Item, reason: str, kind: str, model: str = "a11") -> dict[str, Any]:
+def failure_row(
+    item: Item,
+    reason: str,
+    kind: str,
+    model: str = "a11",
+    method: str = "leastsq",
+    profile: bool = False,
+) -> dict[str, Any]:
     """The row of an item that could not be analysed."""
-    return _complete({**_where(item), "status": "failed", "reason": reason}, kind, model)
+    row = {**_where(item), "status": "failed", "reason": reason}
+    return _complete(row, kind, model, method, profile)
+
+
+def _fit_kind(options: Mapping[str, Any]) -> tuple[str, bool]:
+    """(method, profile) of a fit batch's options."""
+    method = str(options.get("method", "leastsq"))
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    return method, bool(options.get("profile", False))
+
+
+#: options of a fit batch that are not options of the fit itself
+_RUN_OPTIONS = ("model", "method", "mcmc", "profile")
+
+
+def uncertainty_row(
+    curve: Curve,
+    model: str = "a11",
+    *,
+    method: str = "leastsq",
+    mcmc: Mapping[str, Any] | None = None,
+    profile: bool = False,
+    **fit_options: Any,
+) -> dict[str, Any]:
+    """One batch row of a fit with its posterior (``method="mcmc"``: the least-squares row
+    plus the posterior's quantiles and diagnostics) and/or its profile likelihoods
+    (``profile``: a verdict and the 95 % profile interval per parameter).
+
+    ``mcmc``: the keyword arguments of
+    :func:`~tapgrowth.analysis.inference.sample_posterior` (``walkers``, ``steps``,
+    ``burn``, ``seed``, ``priors``); each curve is sampled with the same seed, so that a row
+    does not depend on which worker or chunk computed it.  Never raises (as
+    :func:`~tapgrowth.analysis.fitting.fit_row`).
+    """
+    from tapgrowth.analysis.failures import failure_reason
+    from tapgrowth.analysis.fitting import fit_curve
+
+    base: dict[str, Any] = {"file": curve.metadata.source, "curve": curve.label, "model": model}
+    try:
+        res = fit_curve(curve, model, **fit_options)
+        post = None
+        if method == "mcmc":
+            from tapgrowth.analysis.inference import sample_posterior
+
+            post = sample_posterior(curve, model, fit=res, **dict(mcmc or {}), **fit_options)
+        ident = None
+        if profile:
+            from tapgrowth.analysis.identifiability import identifiability
+
+            ident = identifiability(curve, res, post, fix=fit_options.get("fix"))
+    except Exception as exc:
+        return {**base, "status": "failed", "reason": failure_reason(exc, base["file"])}
+    row: dict[str, Any] = {
+        **base,
+        "status": "ok",
+        "reason": "",
+        "free_amplitude": res.free_amplitude,
+        "piezo_velocity": res.piezo_velocity,
+        "t0": res.t0,
+        "n_points": res.n_points,
+        "reduced_chi2": res.reduced_chi2,
+    }
+    for n, d in res.parameters.items():
+        row[n] = d["value"]
+        row[f"{n}_stderr"] = d["stderr"]
+    if post is not None:
+        dg = post.diagnostics()
+        row["converged"] = bool(dg["converged"])
+        row["acceptance_fraction"] = float(dg["acceptance_fraction"])
+        row["n_effective_min"] = float(min(dg["n_effective"].values()))
+        row["rhat_max"] = float(max(dg["rhat"].values()))
+        row["mcmc_message"] = str(dg["message"])
+        for n, q in post.summary().items():
+            for k in POSTERIOR_KEYS:
+                row[f"{n}_{k}"] = float(q[k])
+    if ident is not None:
+        for n, d in ident.items():
+            row[f"{n}_verdict"] = str(d["verdict"])
+            row[f"{n}_profile_lower"] = float(d["profile_lower"])
+            row[f"{n}_profile_upper"] = float(d["profile_upper"])
+    return row
 
 
 def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """The row of one item: read it (a map pixel), validate it, then rate or fit it.
 
     ``options``: keyword arguments of :func:`~tapgrowth.analysis.rates.rate_row` or of
-    :func:`~tapgrowth.analysis.fitting.fit_row` (``model``, ``free_amplitude``, ...).
+    :func:`~tapgrowth.analysis.fitting.fit_row` (``model``, ``free_amplitude``, ...); a fit
+    also ``method`` (``"mcmc"``: sampled, with ``mcmc`` the sampler's options) and
+    ``profile`` (:func:`uncertainty_row`).
     Never raises: bad input (a :class:`~tapgrowth.errors.TapgrowthError` or ``OSError``)
     goes into the row as its reason; any other exception too, marked as a bug with its type
     (:mod:`tapgrowth.analysis.failures`).
     """
     model = str(options.get("model", "a11"))
+    method, profile = _fit_kind(options) if kind == "fit" else ("leastsq", False)
     where = _where(item)
     if isinstance(item, LoadFailure):
-        return failure_row(item, item.reason, kind, model)
+        return failure_row(item, item.reason, kind, model, method, profile)
     try:
         if isinstance(item, PixelRef):
             from tapgrowth.io.registry import pixel_curve
@@ -328,25 +457,41 @@ def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, An
             curve = item
         curve.validate()
     except Exception as exc:
-        return failure_row(item, failure_reason(exc, str(where["file"])), kind, model)
+        reason = failure_reason(exc, str(where["file"]))
+        return failure_row(item, reason, kind, model, method, profile)
     if kind == "rates":
         from tapgrowth.analysis.rates import rate_row
 
         row = rate_row(curve, **options)
-    else:
+    elif method == "leastsq" and not profile:
         from tapgrowth.analysis.fitting import fit_row
 
-        opts = {k: v for k, v in options.items() if k != "model"}
+        opts = {k: v for k, v in options.items() if k not in _RUN_OPTIONS}
         row = fit_row(curve, model, **opts)
-    return _complete({**row, **where}, kind, model)
+    else:
+        opts = {k: v for k, v in options.items() if k not in _RUN_OPTIONS}
+        row = uncertainty_row(
+            curve, model, method=method, mcmc=options.get("mcmc"), profile=profile, **opts
+        )
+    return _complete({**row, **where}, kind, model, method, profile)
 
 
 def nest_fit_row(row: Mapping[str, Any], model: str) -> dict[str, Any]:
-    """A fit row in the JSON form: ``parameters: {NAME: {"value", "stderr"}}``."""
+    """A fit row in the JSON form: ``parameters: {NAME: {"value", "stderr"}}``; a sampled
+    row also ``posterior: {NAME: {"median", "q16", "q84", "q025", "q975", "unit"}}`` (the
+    free parameters) and ``diagnostics: {"converged", "acceptance_fraction",
+    "n_effective_min", "rhat_max", "message"}``, a profiled one ``identifiability: {NAME:
+    {"verdict", "profile_lower", "profile_upper", "unit"}}``."""
     from tapgrowth.analysis.fit_models import fit_model
 
-    names = list(fit_model(model).names)
-    out = {k: v for k, v in row.items() if k not in names and k[: -len("_stderr")] not in names}
+    fm = fit_model(model)
+    names = list(fm.names)
+    per_par = {
+        f"{n}{suffix}"
+        for n in names
+        for suffix in ("", "_stderr", *(f"_{k}" for k in (*POSTERIOR_KEYS, *PROFILE_KEYS)))
+    }
+    out = {k: v for k, v in row.items() if k not in per_par and k not in _MCMC_INFO}
     ok = row.get("status") == "ok"
     out["parameters"] = {
         n: {
@@ -355,7 +500,35 @@ def nest_fit_row(row: Mapping[str, Any], model: str) -> dict[str, Any]:
         }
         for n in names
     }
+    units = fm.units
+    if "converged" in row:
+        sampled = [n for n in names if ok and _finite(row.get(f"{n}_median"))]
+        out["posterior"] = {
+            n: {**{k: row[f"{n}_{k}"] for k in POSTERIOR_KEYS}, "unit": units[n]} for n in sampled
+        }
+        out["diagnostics"] = {
+            "converged": row.get("converged"),
+            "acceptance_fraction": row.get("acceptance_fraction"),
+            "n_effective_min": row.get("n_effective_min"),
+            "rhat_max": row.get("rhat_max"),
+            "message": row.get("mcmc_message"),
+        }
+    if any(f"{n}_verdict" in row for n in names):
+        out["identifiability"] = {
+            n: {
+                "verdict": row[f"{n}_verdict"],
+                "profile_lower": row.get(f"{n}_profile_lower"),
+                "profile_upper": row.get(f"{n}_profile_upper"),
+                "unit": units[n],
+            }
+            for n in names
+            if ok and row.get(f"{n}_verdict") is not None
+        }
     return out
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
 # ---------------------------------------------------------------- running
@@ -406,7 +579,8 @@ def run_batch(
     ``store``: a directory where each finished chunk is kept (a
     :class:`~tapgrowth.batch.store.PointStore`); a batch started again with the same files
     and options computes only the missing curves; another batch is refused for an existing
-    store unless ``overwrite``.
+    store unless ``overwrite``.  A sampled or profiled fit (``options["method"] ==
+    "mcmc"`` or ``options["profile"]``; seconds a curve) defaults to one curve per task.
     """
     from tapgrowth.batch.execute import run_tasks
     from tapgrowth.batch.store import PointStore
@@ -414,6 +588,9 @@ def run_batch(
     if kind not in KINDS:
         raise ParameterError(f"kind = {kind!r}: must be one of {KINDS}")
     model = str(options.get("model", "a11"))
+    method, profile = _fit_kind(options) if kind == "fit" else ("leastsq", False)
+    if chunk_size is None and (method == "mcmc" or profile):
+        chunk_size = 1  # seconds a curve: one per task balances the workers, stores each row
     point_store = None
     if store is not None:
         point_store = PointStore(
@@ -440,7 +617,7 @@ def run_batch(
             reason = r.error or "failed"
             if not r.lost:
                 reason = f"{BUG_PREFIX}: {reason} (please report it)"
-            rows.append(failure_row(plan.items[r.index], reason, kind, model))
+            rows.append(failure_row(plan.items[r.index], reason, kind, model, method, profile))
     return rows
 
 
@@ -536,11 +713,23 @@ def map_dataset(
         from tapgrowth.analysis.fit_models import fit_model
 
         for n, u in fit_model(model).units.items():
-            units[n] = units[f"{n}_stderr"] = u.replace("^", "**") or "1"
-    cols = [c for c in columns(kind, model) if c not in _BASE and c not in ("model", "note")]
+            su = u.replace("^", "**") or "1"
+            for c in (n, f"{n}_stderr", f"{n}_profile_lower", f"{n}_profile_upper"):
+                units[c] = su
+            for q in POSTERIOR_KEYS:
+                units[f"{n}_{q}"] = su
+    cols = [
+        c for c in row_columns(rows, kind, model) if c not in _BASE and c not in ("model", "note")
+    ]
     if kind == "rates":
         cols = [c for c in cols if c != "amplitude_unit"]
+    # text columns (a message, a verdict) and the convergence flag are not numbers
+    texts = [c for c in cols if c == "mcmc_message" or c.endswith("_verdict")]
+    flags = [c for c in cols if c == "converged"]
+    cols = [c for c in cols if c not in texts and c not in flags]
     data = {c: np.full((ny, nx), np.nan) for c in cols}
+    text = {c: np.full((ny, nx), "", dtype=object) for c in texts}
+    flag = {c: np.zeros((ny, nx), dtype=bool) for c in flags}
     status = np.full((ny, nx), "missing", dtype=object)
     reason = np.full((ny, nx), "", dtype=object)
     for r in rows:
@@ -553,6 +742,10 @@ def map_dataset(
             v = r.get(c)
             if isinstance(v, int | float) and not isinstance(v, bool):
                 data[c][iy, ix] = float(v)
+        for c in texts:
+            text[c][iy, ix] = str(r.get(c) or "")
+        for c in flags:
+            flag[c][iy, ix] = r.get(c) is True
     dv: dict[str, Any] = {}
     for c in cols:
         a = {"units": units.get(c, "1")}
@@ -570,6 +763,10 @@ def map_dataset(
         ):
             a["note"] = "amplitude units: m once calibrated (V otherwise)"
         dv[c] = (("y", "x"), data[c], a)
+    for c in texts:
+        dv[c] = (("y", "x"), text[c])
+    for c in flags:
+        dv[c] = (("y", "x"), flag[c], {"note": "False where not sampled or failed"})
     dv["status"] = (("y", "x"), status)
     dv["reason"] = (("y", "x"), reason)
     dv["failed"] = (("y", "x"), status == "failed")
@@ -587,11 +784,22 @@ def map_dataset(
     return xr.Dataset(dv, coords=coords, attrs=all_attrs)
 
 
+def row_columns(rows: Sequence[Mapping[str, Any]], kind: str, model: str = "a11") -> list[str]:
+    """The :func:`columns` of a batch's rows: a fit's sampled (``converged``) and profiled
+    (``NAME_verdict``) columns when the rows have them."""
+    if kind != "fit" or not rows:
+        return columns(kind, model)
+    first = rows[0]
+    method = "mcmc" if "converged" in first else "leastsq"
+    profile = any(k.endswith("_verdict") for k in first)
+    return columns(kind, model, method=method, profile=profile)
+
+
 def rows_table(rows: Sequence[Mapping[str, Any]], kind: str, model: str = "a11") -> Any:
-    """The rows as a pandas DataFrame with the columns of :func:`columns`."""
+    """The rows as a pandas DataFrame with the columns of :func:`row_columns`."""
     import pandas as pd
 
-    return pd.DataFrame(list(rows), columns=columns(kind, model))
+    return pd.DataFrame(list(rows), columns=row_columns(rows, kind, model))
 
 
 def item_count_label(plan: BatchPlan) -> str:

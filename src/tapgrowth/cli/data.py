@@ -412,8 +412,8 @@ def _t0(value: str) -> float | str:
     "--profile",
     "profile",
     is_flag=True,
-    help="one curve: profile likelihood of each parameter and a verdict (determined, "
-    "bounded on one side, not determined)",
+    help="profile likelihood of each parameter and a verdict (determined, bounded on one "
+    "side, not determined); a batch: columns NAME_verdict, NAME_profile_lower/upper",
 )
 @click.option(
     "--compare",
@@ -512,12 +512,14 @@ def fit(
         else:
             _fit_one(curve, options, as_json, out_dir, profile)
         return
-    if profile:
-        raise ParameterError("--profile: one curve at a time (give --curve)")
     if mcmc is not None:
-        raise ParameterError(
-            "--method mcmc: one curve at a time (give --curve); batch sampling is not available yet"
-        )
+        from tapgrowth.analysis.inference import check_run
+
+        check_run(walkers, steps, burn, len([n for n in fit_model(model).names if n not in fix]))
+        options["method"] = "mcmc"
+        options["mcmc"] = mcmc
+    if profile:
+        options["profile"] = True
     rows = _run_batch(
         plan,
         "fit",
@@ -554,22 +556,59 @@ def fit(
             if r["status"] != "ok":
                 click.echo(head + f"failed: {short_reason(r)}")
                 continue
-            pars = ", ".join(
-                f"{n} = {r[n]:.5g}" + (f" ± {r[n + '_stderr']:.2g}" if r[n + "_stderr"] else "")
-                for n in names
-            )
-            click.echo(
-                head + f"{pars}; reduced chi2 = {r['reduced_chi2']:.3g}, {r['n_points']} pts"
-            )
+            if mcmc is not None:
+                click.echo(head + _posterior_text(r, names))
+            else:
+                pars = ", ".join(
+                    f"{n} = {r[n]:.5g}" + (f" ± {r[n + '_stderr']:.2g}" if r[n + "_stderr"] else "")
+                    for n in names
+                )
+                click.echo(
+                    head + f"{pars}; reduced chi2 = {r['reduced_chi2']:.3g}, {r['n_points']} pts"
+                )
+            if profile:
+                click.echo(
+                    "  identifiability: "
+                    + ", ".join(
+                        f"{n} {r[n + '_verdict']}"
+                        for n in names
+                        if r.get(n + "_verdict") is not None
+                    )
+                )
     else:
         ok = [r for r in rows if r["status"] == "ok"]
-        med = ", ".join(f"{n} {float(np.median([r[n] for r in ok])):.5g}" for n in names)
+        key = "_median" if mcmc is not None else ""
+        med = ", ".join(
+            f"{n} {float(np.nanmedian([r[n + key] for r in ok])):.5g}"
+            for n in names
+            if any(np.isfinite(r[n + key]) for r in ok)
+        )
+        what = "posterior" if mcmc is not None else "fit"
         click.echo(
-            f"{model} fit of {len(rows)} curves: {len(ok)} ok, {n_failed} failed; "
+            f"{model} {what} of {len(rows)} curves: {len(ok)} ok, {n_failed} failed; "
             f"medians: {med} (SI; --json or --out for every row)"
         )
+        if mcmc is not None:
+            n_conv = sum(1 for r in ok if r["converged"])
+            if n_conv < len(ok):
+                click.echo(
+                    f"WARNING: {len(ok) - n_conv} of {len(ok)} posteriors NOT CONVERGED (column "
+                    "converged, reason in mcmc_message): run more --steps or a longer --burn"
+                )
     if written:
         click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
+
+
+def _posterior_text(row: dict[str, Any], names: list[str]) -> str:
+    """One batch row of ``fit --method mcmc`` as text: median and 68 % interval of each
+    sampled parameter, and whether the run converged."""
+    pars = ", ".join(
+        f"{n} {row[n + '_median']:.5g} [{row[n + '_q16']:.5g}, {row[n + '_q84']:.5g}]"
+        for n in names
+        if isinstance(row.get(n + "_median"), float) and math.isfinite(row[n + "_median"])
+    )
+    conv = "converged" if row["converged"] else "WARNING: NOT CONVERGED"
+    return f"{pars} (median [68 %]); {conv}"
 
 
 def _identifiability_json(ident: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
