@@ -10,13 +10,16 @@ J0·F_ext = 20 nm, τN = 143 µs, d_c = 3 nm, v_p = 400 nm/s, 0.05 nm noise): an
 (600 points; the compiled χ²) and a Kelvin-Voigt curve fitted with ``kv`` (d_c fixed, 400
 points; one core simulation per parameter set), and the effective samples per second (the
 smallest ESS over the parameters / wall time) and the CPU time of the process (the wall
-time on an idle core).  Median of ``--repeats`` runs (kv: one).
+time on an idle core), beside the targets (A11 < 10 s, kv < 2 min on 2 cores).  Median of
+``--repeats`` runs (kv: a third as many, at least one).  The χ² of all walkers of a step is
+one compiled call for both (:mod:`tapgrowth.analysis.linear_likelihood`,
+:mod:`tapgrowth.analysis.kv_likelihood`).
 
 Coverage: ``--seeds`` curves of known truth (seeds 100, 101, ...; the onset given; A11:
 300 points as in the test suite), the
 fraction of them whose 68 % / 95 % interval contains the true value of each parameter, and
 the 99.7 % binomial range of that fraction.  Figures only: nothing is asserted (the test
-suite asserts the A11 coverage).
+suite asserts both coverages, with the run of ``--walkers 16 --steps 1000 --burn 300``).
 """
 
 from __future__ import annotations
@@ -82,12 +85,20 @@ def run(model: str, seed: int, coverage: bool = False, **kw: Any) -> Any:
     return sample_posterior(c, "kv", t0=t0, fix={"cutoff_distance": 3e-9}, seed=seed, **kw)
 
 
+TARGET_S = {"a11": 10.0, "kv": 120.0}
+
+
 def speed(repeats: int) -> None:
+    import os
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    print(f"load average at start: {load:.1f} on {os.cpu_count()} cores")
     print(
-        "| model | wall time [s] | CPU time [s] | min ESS | ESS/s (wall) | acceptance | converged |"
+        "| model | wall time [s] | target [s] | CPU time [s] | min ESS | ESS/s (wall) | "
+        "acceptance | converged |"
     )
-    print("|---|---|---|---|---|---|---|")
-    for model, n in (("a11", repeats), ("kv", 1)):
+    print("|---|---|---|---|---|---|---|---|")
+    for model, n in (("a11", repeats), ("kv", max(1, repeats // 3))):
         times, cpus, posts = [], [], []
         for k in range(n):
             t, c = time.perf_counter(), time.process_time()
@@ -98,8 +109,8 @@ def speed(repeats: int) -> None:
         p = posts[-1]
         ess = min(p.n_effective.values())
         print(
-            f"| {model} | {w:.2f} | {cpu:.2f} | {ess:.0f} | {ess / w:.0f} | "
-            f"{p.acceptance_fraction:.2f} | {p.converged} |"
+            f"| {model} | {w:.2f} | < {TARGET_S[model]:g} | {cpu:.2f} | {ess:.0f} | "
+            f"{ess / w:.0f} | {p.acceptance_fraction:.2f} | {p.converged} |"
         )
 
 
@@ -124,9 +135,11 @@ def coverage(model: str, seeds: int, **kw: Any) -> None:
     for n, (a, b) in hits.items():
         print(f"| `{n}` | {a}/{seeds} = {a / seeds:.2f} | {b}/{seeds} = {b / seeds:.2f} |")
     print(
-        f"| 99.7 % binomial range | {r68[0] / seeds:.2f} … {r68[1] / seeds:.2f} | "
-        f"{r95[0] / seeds:.2f} … {r95[1] / seeds:.2f} |"
+        f"| 99.7 % binomial range | {r68[0]:.0f} … {r68[1]:.0f} of {seeds} | "
+        f"{r95[0]:.0f} … {r95[1]:.0f} of {seeds} |"
     )
+    for n, (a, b) in hits.items():
+        print(f"{n}: {a}/{seeds} in 68 %, {b}/{seeds} in 95 %")
 
 
 def main() -> None:

@@ -176,6 +176,59 @@ def test_intervals_are_calibrated_a11() -> None:
     assert QUANTILES["q16"] == 0.16
 
 
+def kv_curve(seed: int) -> tuple[Curve, float]:
+    """A curve of the continuous Kelvin-Voigt model in the Sec. IV regime (α = 1: the sample
+    moves at v_p), 400 points to the return of the amplitude, 20 of them before the onset,
+    noise 0.05 nm; and its onset [s]."""
+    from tapgrowth.analysis.synthetic import curve_from_result
+    from tapgrowth.growth import simulate
+    from tapgrowth.params import GrowthParameters
+
+    p = GrowthParameters().replace(
+        j0_fext=TRUE_KV["j0_fext"],
+        relaxation_time=TRUE_KV["relaxation_time"],
+        cutoff_distance=3e-9,
+        piezo_velocity=VP,
+        free_amplitude=AF,
+    )
+    r = simulate(p, model="kv")
+    dur = float(r.time[-1])
+    c = curve_from_result(r, n_points=400, duration=dur, noise=NOISE, seed=seed, lead=20)
+    return c, 20 * dur / 399
+
+
+TRUE_KV = {"j0_fext": 20e-9, "relaxation_time": 143e-6, "alpha": 1.0}
+
+
+def test_intervals_are_calibrated_kv() -> None:
+    """20 curves of the continuous Kelvin-Voigt model (Sec. IV regime, d_c held at its true
+    3 nm, known noise), sampled with the kv model through its compiled likelihood: the 68 %
+    and 95 % intervals contain the truth at their nominal rates, within the 99.7 % binomial
+    range (68 %: 7 … 19 of 20; 95 %: 15 … 20 of 20)."""
+    n_seeds = 20
+    hits = {n: {"68": 0, "95": 0} for n in TRUE_KV}
+    for s in range(n_seeds):
+        c, t0 = kv_curve(100 + s)
+        post = sample_posterior(
+            c,
+            "kv",
+            t0=t0,
+            fix={"cutoff_distance": 3e-9},
+            walkers=16,
+            steps=1000,
+            burn=300,
+            seed=s,
+        )
+        q = post.quantiles()
+        for n, v in TRUE_KV.items():
+            hits[n]["68"] += q[n]["q16"] <= v <= q[n]["q84"]
+            hits[n]["95"] += q[n]["q025"] <= v <= q[n]["q975"]
+    for level, prob in (("68", 0.68), ("95", 0.95)):
+        lo, hi = binom.interval(0.997, n_seeds, prob)
+        for n in TRUE_KV:
+            assert lo <= hits[n][level] <= hi, (n, level, hits)
+
+
 @pytest.fixture(scope="module")
 def csv_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     c = a11_curve(11)
