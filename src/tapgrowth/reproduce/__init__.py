@@ -8,7 +8,9 @@ when their module exists and skipped otherwise.
 Entry point.  :func:`run_all` runs the figures (all, or the ids in ``only``), writes
 ``paper_checks.csv`` (the checks of :mod:`tapgrowth.reproduce.checks` plus those of each
 figure) and ``index.html`` (:mod:`tapgrowth.reproduce.report`), every file written under a
-temporary name and renamed.
+temporary name and renamed.  A module that sets ``SEPARATE_CHECKS = True`` (a study beyond
+the paper's printed numbers, as ``fig11_study``) writes its checks to a CSV of its own; they
+are in the report's table but not in ``paper_checks.csv``.
 
 Shared pieces for the figure modules live here too: the model variants every figure overlays
 (:data:`VARIANTS`), the paper's parameter sets, the CSV writer with fixed float formatting.
@@ -61,6 +63,7 @@ FIGURE_MODULES: tuple[str, ...] = (
     "adiabatic",
     "collapse",
     "fig_fits",
+    "fig11_study",
     "fig_dynamics",
 )
 #: Modules written by others: skipped when absent.
@@ -306,9 +309,13 @@ def run_all(
     if progress is not None:
         progress("paper_checks + index.html", len(ids), total)
     all_checks = [*checks_mod.general_checks()]
-    for r in results:
+    paper_checks = list(all_checks)
+    for fid, r in zip(ids, results, strict=True):
         all_checks.extend(r.checks)
-    checks_csv = checks_mod.write_checks(out / "paper_checks.csv", all_checks)
+        # a study's own checks (SEPARATE_CHECKS) are in its own CSV, not in paper_checks.csv
+        if not getattr(mods[fid], "SEPARATE_CHECKS", False):
+            paper_checks.extend(r.checks)
+    checks_csv = checks_mod.write_checks(out / "paper_checks.csv", paper_checks)
     index = report_mod.write_report(
         out / "index.html", results, all_checks, command=command or _default_command(out, only)
     )
