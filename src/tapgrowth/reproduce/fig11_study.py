@@ -701,6 +701,26 @@ def _verdict(res: StudyResult) -> str:
     return "; ".join(parts)
 
 
+def _features(checks: Sequence[Check]) -> str:
+    """``"kv: none; slow: drift, α < 1, slow regime; ..."`` from the agreeing checks."""
+    ok = {c.id for c in checks if c.agrees}
+    out = []
+    for c in ("kv", "slow", "cylinder", "both"):
+        if f"fig11s-{c}-slow-regime" not in {x.id for x in checks}:
+            continue
+        f = [
+            label
+            for suffix, label in (
+                ("drift", "drift"),
+                ("alpha", "α < 1"),
+                ("slow-regime", "slow regime"),
+            )
+            if f"fig11s-{c}-{suffix}" in ok
+        ]
+        out.append(f"{c}: {', '.join(f) if f else 'none'}")
+    return "; ".join(out)
+
+
 def write_outputs(outdir: Path, res: StudyResult) -> FigureResult:
     """Write the CSVs, the checks and the PNG of ``res`` into ``outdir``."""
     from tapgrowth.plotting import render_png
@@ -734,11 +754,10 @@ def write_outputs(outdir: Path, res: StudyResult) -> FigureResult:
     caption = (
         "Synthetic Sec. IV curves (J0·F_ext = 20 nm, τN = 143 µs, d_c = 3 nm, v_p = 400 nm/s; "
         "the map with the exact Kelvin-Voigt step) for four polymers, fitted with Eq. A11: "
-        f"{_verdict(res)} (changes over the A_f range from the weighted slope). The slow "
-        f"element ({SLOW_WEIGHT:g} × the compliance at {SLOW_RATIO:g} τN) gives the paper's "
-        "picture: p and τN drift, α < 1 and constant, and a slow regime after the minimum "
-        "(residuals, middle row); the cylinder gives a drift but A11 still fits within the "
-        "noise; one element gives neither." + post_txt
+        f"{_verdict(res)} (changes over the A_f range from the weighted slope; slow element: "
+        f"{SLOW_WEIGHT:g} × the compliance at {SLOW_RATIO:g} τN). The paper's three features "
+        f"(a drift above 3 %, α < 0.95 and constant, χ² per point above {SLOW_REGIME_CHI2:g} "
+        f"after the minimum: a slow regime) by case: {_features(checks)}." + post_txt
     )
     return FigureResult(
         id=ID,
