@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from tapgrowth.analysis.fitting import FitResult
 from tapgrowth.errors import ParameterError
+from tapgrowth.reproduce import ReproduceReport
 from tapgrowth.reproduce import fig11_study as m
 from tapgrowth.reproduce.base import FigureResult
 from tapgrowth.reproduce.checks import COLUMNS
@@ -299,3 +300,16 @@ def test_cylinder_drifts_by_its_compliance_factor_with_white_residuals(
         # series): A11's p is the contact's times that factor, on the same noise
         assert cyl["p"] / kv["p"] == pytest.approx(1.0 + cyl["height_max_m"] / PHI, rel=0.01)
     assert _trend(out, "cylinder", "p")["relative_change"] < -0.03
+
+
+def test_report_shows_the_study_checks_and_paper_checks_csv_does_not(
+    full_report: ReproduceReport,
+) -> None:
+    study_ids = {c.id for c in full_report.checks if c.id.startswith("fig11s-")}
+    assert {"fig11s-kv-tauN-slope", "fig11s-posterior-tauN-trend"} <= study_ids
+    paper_ids = {r["id"] for r in _read(full_report.checks_csv)}
+    assert not paper_ids & study_ids
+    assert paper_ids | study_ids == {c.id for c in full_report.checks}
+    own = _read(full_report.outdir / "fig11_study_checks.csv")
+    assert {r["id"] for r in own} == study_ids
+    assert "fig11s-kv-tauN-slope" in full_report.index.read_text(encoding="utf-8")

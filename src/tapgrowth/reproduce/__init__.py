@@ -235,16 +235,21 @@ class Columns:
 
 
 def figure_modules() -> dict[str, ModuleType]:
-    """``{figure id: module}`` in report order; an absent optional module is skipped."""
+    """``{figure id: module}`` in report order; an absent optional module is skipped, and so
+    is a module whose ``REQUIRES`` (module names) lists one."""
     out: dict[str, ModuleType] = {}
+    absent: set[str] = set()
     for name in FIGURE_MODULES:
         full = f"{__name__}.{name}"
         try:
             mod = importlib.import_module(full)
         except ModuleNotFoundError as exc:
             if name in OPTIONAL_MODULES and exc.name == full:
+                absent.add(name)
                 continue
             raise
+        if absent & set(getattr(mod, "REQUIRES", ())):
+            continue  # it builds on an optional module that is absent
         out[str(mod.ID)] = mod
     return out
 

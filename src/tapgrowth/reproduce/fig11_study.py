@@ -73,6 +73,7 @@ __all__ = [
     "PIEZO_VELOCITY",
     "POSTERIOR_AMPLITUDES",
     "RELAXATION_TIME",
+    "REQUIRES",
     "SEPARATE_CHECKS",
     "SLOW_RATIO",
     "SLOW_WEIGHT",
@@ -99,6 +100,8 @@ TITLE = "Fig. 11 revisited: what makes the A11 parameters drift with A_f"
 
 #: the study's checks go to ``fig11_study_checks.csv``, not to ``paper_checks.csv``
 SEPARATE_CHECKS = True
+#: built on the regime of the optional ``fig_fits`` module: skipped with it
+REQUIRES = ("fig_fits",)
 
 FloatArray = NDArray[np.float64]
 
