@@ -252,6 +252,25 @@ def _growth_comparison() -> Call:
     return (compare_growth(fig7_system(10e-9, steps_per_period=64), duration=1e-3),), {}
 
 
+@cache
+def _fig11_study() -> Any:
+    """The Fig. 11 study's rows (``tapgrowth.reproduce.fig11_study``), small: two polymers,
+    three amplitudes, short posteriors."""
+    from tapgrowth.reproduce import fig11_study as m
+
+    cfg = m.StudyConfig(
+        cases=m.CASES[:2],
+        study_amplitudes=(28e-9, 36e-9, 44e-9),
+        posterior_amplitudes=(28e-9, 36e-9, 44e-9),
+        n_points=100,
+        walkers=8,
+        steps=40,
+        burn=10,
+    )
+    study, residuals = m.study_rows(cfg)
+    return study, residuals, m.posterior_rows(cfg)
+
+
 SAMPLES: dict[str, Callable[[], Call]] = {
     # tapgrowth.plotting.curves
     "plot_measured_curve": lambda: ((curve(),), {}),
@@ -290,4 +309,10 @@ SAMPLES: dict[str, Callable[[], Call]] = {
         {"free_amplitude": 10e-9, "branches": _branches()[0][0], "window": (8e-9, 14e-9)},
     ),
     "plot_dip_depth": _dip_depth,
+    # tapgrowth.plotting.fig11
+    "plot_study_parameter": lambda: ((_fig11_study()[0],), {"name": "p", "truth": TRUE["p"]}),
+    "plot_study_fit_quality": lambda: ((_fig11_study()[0],), {}),
+    "plot_study_residuals": lambda: ((_fig11_study()[1],), {}),
+    "plot_posterior_parameter": lambda: ((_fig11_study()[2],), {"name": "tau_n"}),
+    "plot_model_comparison": lambda: ((_fig11_study()[2],), {}),
 }
