@@ -36,7 +36,12 @@ unit] and force on the tip positive upward (repulsive), δ = a0 − d:
 
 The coefficients are packed in a :class:`ForceParams` named tuple by :func:`force_coefficients`,
 in whatever consistent units the caller uses (the integrator uses lengths in A_f and forces in
-k·A_f; :func:`tip_sample_force` uses SI).
+k·A_f; :func:`tip_sample_force` uses SI).  Eq. 4 (and its derivative) and the Hertz term are
+not written here: they are the compiled scalars of :mod:`tapgrowth.physics.forces`
+(:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar` with the prescaled c_vdw and
+divisor 1, :func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), in the operation
+order this law has always used.  Editing them there does not invalidate the cached kernels:
+clear numba's caches (docs/development.md).
 """
 
 from __future__ import annotations
@@ -51,6 +56,11 @@ from numpy.typing import ArrayLike, NDArray
 from tapgrowth.dynamics.params import FORCE_LAWS, LAW_DMT, LAW_JKR, LAW_RECT, ContactModel
 from tapgrowth.errors import ParameterError
 from tapgrowth.params import Tip
+from tapgrowth.physics.forces import (
+    hertz_force_prescaled_scalar,
+    vdw_force_derivative_prescaled_scalar,
+    vdw_force_prescaled_scalar,
+)
 
 __all__ = [
     "LAW_DMT",
@@ -129,7 +139,7 @@ def force_coefficients(
         visc=contact.contact_damping * math.sqrt(R) * L**1.5 * w / F0,
         step=contact.step_force_for(tip) / F0,
         dc=tip.cutoff_distance / L,
-        adh=vdw / (a0 * a0),
+        adh=vdw_force_prescaled_scalar(a0, vdw, 1.0),
         jkr_k=k / r,
         jkr_c2=math.sqrt(6.0 * math.pi * wa * k),
         jkr_cr=cr,
@@ -189,8 +199,8 @@ def tip_force(
         if side != 0:
             con = side < 0
         if not con:
-            fa = -p.vdw / (d * d)
-            dfa = 2.0 * p.vdw / (d * d * d)
+            fa = -vdw_force_prescaled_scalar(d, p.vdw, 1.0)
+            dfa = -vdw_force_derivative_prescaled_scalar(d, p.vdw, 1.0)
             return fa, fa, 0.0, dfa, dfa
         delta = a0 - d
         a = _jkr_radius(delta, p)
@@ -217,8 +227,8 @@ def tip_force(
         fa = -p.step if in_dc else 0.0
         dfa = 0.0
     elif far:
-        fa = -p.vdw / (d * d)
-        dfa = 2.0 * p.vdw / (d * d * d)
+        fa = -vdw_force_prescaled_scalar(d, p.vdw, 1.0)
+        dfa = -vdw_force_derivative_prescaled_scalar(d, p.vdw, 1.0)
     else:
         fa = -p.adh
         dfa = 0.0
@@ -228,7 +238,8 @@ def tip_force(
             delta = 0.0
         sd = math.sqrt(delta)
         b = p.visc * sd if p.visc > 0.0 else 0.0
-        return fa + p.hertz * delta * sd, fa, b, dfa - 1.5 * p.hertz * sd, dfa
+        f = fa + hertz_force_prescaled_scalar(delta, p.hertz)
+        return f, fa, b, dfa - 1.5 * p.hertz * sd, dfa
     return fa, fa, 0.0, dfa, dfa
 
 

@@ -32,6 +32,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tapgrowth.physics.residence import linear_static_height_scalar
+
 __all__ = [
     "LinearCoefficients",
     "a9_height",
@@ -45,7 +47,11 @@ __all__ = [
 
 
 class LinearCoefficients:
-    """P [m], c [1], β_e [1/s], S_e [m] of the Appendix for (p, β, A_f, v_p)."""
+    """P [m], c [1], β_e [1/s], S_e [m] of the Appendix for (p, β, A_f, v_p).
+
+    P = p/sqrt(A_f): the fit parameter p is P at A_f = 1 m
+    (:func:`tapgrowth.physics.linear_static_height_scalar`, see :func:`p_from_j0fext`).
+    """
 
     __slots__ = ("P", "beta", "beta_e", "c", "s_e")
 
@@ -73,8 +79,9 @@ def coefficients(
 
 
 def p_from_j0fext(j0_fext: float, cutoff_distance: float) -> float:
-    """p = (J0 F_ext/π) sqrt(2 d_c) [m^1.5], the first fit parameter of Fig. 11(a)."""
-    return j0_fext / math.pi * math.sqrt(2.0 * cutoff_distance)
+    """p = (J0 F_ext/π) sqrt(2 d_c) [m^1.5], the first fit parameter of Fig. 11(a): the
+    Appendix's P (:func:`tapgrowth.physics.linear_static_height_scalar`) at A_f = 1 m."""
+    return float(linear_static_height_scalar(1.0, j0_fext, cutoff_distance))
 
 
 def eq16_height(
@@ -84,9 +91,10 @@ def eq16_height(
     free_amplitude: float,
     relaxation_time: float,
 ) -> NDArray[np.float64]:
-    """Eq. 16: h(t) = J0 F_ext (1/π) sqrt(2d_c/A_f) [1 − exp(−t/τ_N)] [m] (τ_res constant)."""
+    """Eq. 16: h(t) = J0 F_ext (1/π) sqrt(2d_c/A_f) [1 − exp(−t/τ_N)] [m] (τ_res constant):
+    P (:func:`tapgrowth.physics.linear_static_height_scalar`) times 1 − exp(−t/τ_N)."""
     t = np.asarray(t, dtype=float)
-    P = j0_fext / math.pi * math.sqrt(2.0 * cutoff_distance / free_amplitude)
+    P = linear_static_height_scalar(free_amplitude, j0_fext, cutoff_distance)
     return P * -np.expm1(-t / relaxation_time)
 
 

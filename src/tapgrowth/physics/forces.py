@@ -21,9 +21,52 @@ __all__ = [
     "derjaguin_factor_linear_scalar",
     "derjaguin_factor_scalar",
     "dmt_contact_force",
+    "dmt_contact_force_scalar",
+    "hertz_force_prescaled_scalar",
     "vdw_force",
+    "vdw_force_derivative_prescaled_scalar",
+    "vdw_force_prescaled_scalar",
+    "vdw_force_scalar",
     "vdw_force_time",
+    "vdw_force_time_scalar",
 ]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def vdw_force_prescaled_scalar(distance: float, coefficient: float, divisor: float) -> float:
+    """Sphere-plane van der Waals attraction, Eq. 4, with its coefficient given:
+    F = c / (n d²) (a magnitude; the attraction points toward the sample).
+
+    In SI, c = H R [J m] and n = 6 (:func:`vdw_force_scalar`); a caller that packs the whole
+    prefactor c = HR/(6 F0 L²) in its own units (the time-domain force law,
+    :func:`tapgrowth.dynamics.forces.tip_force`) passes n = 1, and n·d² = d² exactly.  The one
+    place Eq. 4 is written: both spellings keep the operation order (and so the bits) of
+    H R/(6 d²) and of c/d².
+    """
+    return coefficient / (divisor * (distance * distance))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def vdw_force_derivative_prescaled_scalar(
+    distance: float, coefficient: float, divisor: float
+) -> float:
+    """d/dd of Eq. 4 in the form of :func:`vdw_force_prescaled_scalar`: −2c/(n d³)
+    (the magnitude of the attraction decreases with the gap)."""
+    return -2.0 * coefficient / (divisor * (distance * distance * distance))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def vdw_force_scalar(distance: float, hamaker_constant: float, tip_radius: float) -> float:
+    """Sphere-plane van der Waals attraction [N], Eq. 4: F = H R / (6 d²) for one gap d [m]
+    (:func:`vdw_force_prescaled_scalar` with c = HR, n = 6; array form :func:`vdw_force`)."""
+    return vdw_force_prescaled_scalar(distance, hamaker_constant * tip_radius, 6.0)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _vdw_force_u(
+    distance: float, hamaker_constant: float, tip_radius: float
+) -> float:  # pragma: no cover - compiled
+    return vdw_force_scalar(distance, hamaker_constant, tip_radius)
 
 
 def vdw_force(
@@ -32,14 +75,45 @@ def vdw_force(
     """Sphere-plane van der Waals attraction [N], Eq. 4: F = H R / (6 d²).
 
     With H = 5e-20 J and R = 10 nm: 3.06 nN at d = 0.165 nm and 0.083 nN at 1 nm (the paper:
-    'between 0.1 and 3 nN').
+    'between 0.1 and 3 nN').  The array form of :func:`vdw_force_scalar`.
     """
     d = np.asarray(distance, dtype=float)
     if np.any(d <= 0):
         from tapgrowth.errors import DomainError
 
         raise DomainError("vdw_force: distance must be > 0 (the tip would be in the sample)")
-    return hamaker_constant * tip_radius / (6.0 * d**2)
+    return _vdw_force_u(d, float(hamaker_constant), float(tip_radius))  # type: ignore[no-any-return]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def vdw_force_time_scalar(
+    t: float,
+    amplitude: float,
+    angular_frequency: float,
+    hamaker_constant: float,
+    tip_radius: float,
+    contact_distance: float,
+    offset: float,
+) -> float:
+    """Eq. 5 at one time t [s]: Eq. 4 at the gap d(t) = A + a_0 + s − A cos(ωt) [N]
+    (array form :func:`vdw_force_time`)."""
+    d = amplitude + contact_distance + offset - amplitude * math.cos(angular_frequency * t)
+    return vdw_force_scalar(d, hamaker_constant, tip_radius)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _vdw_force_time_u(
+    t: float,
+    amplitude: float,
+    angular_frequency: float,
+    hamaker_constant: float,
+    tip_radius: float,
+    contact_distance: float,
+    offset: float,
+) -> float:  # pragma: no cover - compiled
+    return vdw_force_time_scalar(
+        t, amplitude, angular_frequency, hamaker_constant, tip_radius, contact_distance, offset
+    )
 
 
 def vdw_force_time(
@@ -56,11 +130,18 @@ def vdw_force_time(
     F(t) = H R / (6 [A + a_0 + s − A cos(ωt)]²)
 
     with the closest approach at t = 0 (mod T), a_0 the contact distance and s ≥ 0 an extra gap
-    (zero in the paper; used once the sample has retracted below its start).
+    (zero in the paper; used once the sample has retracted below its start).  The array form
+    of :func:`vdw_force_time_scalar`.
     """
-    t = np.asarray(t, dtype=float)
-    d = amplitude + contact_distance + offset - amplitude * np.cos(angular_frequency * t)
-    return hamaker_constant * tip_radius / (6.0 * d**2)
+    return _vdw_force_time_u(  # type: ignore[no-any-return]
+        np.asarray(t, dtype=float),
+        float(amplitude),
+        float(angular_frequency),
+        float(hamaker_constant),
+        float(tip_radius),
+        float(contact_distance),
+        np.asarray(offset, dtype=float),
+    )
 
 
 @numba.njit(cache=True)
@@ -115,6 +196,57 @@ def cycle_average_force(
     )
 
 
+@numba.njit(cache=True, error_model="numpy")
+def hertz_force_prescaled_scalar(indentation: float, coefficient: float) -> float:
+    """Hertz repulsion of a sphere, c δ^{3/2} with c = (4/3) E* √R (Hertz; Johnson, *Contact
+    Mechanics*, Eq. 4.23), evaluated as (c δ) √δ for δ ≥ 0: the repulsive part of the DMT
+    contact in the time-domain force law (:func:`tapgrowth.dynamics.forces.tip_force`, c in
+    its units).
+
+    A second spelling of the Hertz term of :func:`dmt_contact_force_scalar`, which evaluates
+    c·δ**1.5 (libm's pow) as the array form :func:`dmt_contact_force` always has: the two
+    orders round differently (a few ulp), and each keeps the bits of its callers (the
+    time-domain trajectories of ``tapgrowth reproduce`` and the SI function);
+    tests/physics/test_scalar_forms.py checks that they agree to 1e-15.
+    """
+    return coefficient * indentation * math.sqrt(indentation)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def dmt_contact_force_scalar(
+    indentation: float,
+    effective_modulus: float,
+    tip_radius: float,
+    hamaker_constant: float,
+    contact_distance: float,
+) -> float:
+    """DMT contact force [N] at one indentation δ [m] (negative δ counts as 0): the Hertz
+    repulsion (4/3) E* √R δ^{3/2} minus the adhesion held at its contact value, Eq. 4 at a_0
+    (array form :func:`dmt_contact_force`; the kernel's spelling of the Hertz term is
+    :func:`hertz_force_prescaled_scalar`, see there why there are two).  The adhesion is
+    :func:`vdw_force_scalar` at a_0, so it equals Eq. 4 there to the bit (H R/(6 a_0·a_0);
+    the array form computed a_0² with libm's pow before, which differs from a_0·a_0 in the
+    last bit for about 0.1 % of contact distances)."""
+    delta = 0.0 if indentation < 0.0 else indentation
+    d15: float = delta**1.5
+    return 4.0 / 3.0 * effective_modulus * math.sqrt(tip_radius) * d15 - vdw_force_scalar(
+        contact_distance, hamaker_constant, tip_radius
+    )
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _dmt_contact_force_u(
+    indentation: float,
+    effective_modulus: float,
+    tip_radius: float,
+    hamaker_constant: float,
+    contact_distance: float,
+) -> float:  # pragma: no cover - compiled
+    return dmt_contact_force_scalar(
+        indentation, effective_modulus, tip_radius, hamaker_constant, contact_distance
+    )
+
+
 def dmt_contact_force(
     indentation: ArrayLike,
     effective_modulus: float,
@@ -125,12 +257,17 @@ def dmt_contact_force(
     """DMT contact force [N], positive = repulsive, for indentation δ = a_0 − d ≥ 0.
 
     F = (4/3) E* sqrt(R) δ^{3/2} − H R / (6 a_0²): Hertz repulsion plus the adhesion force held
-    at its contact value (Derjaguin-Muller-Toporov).  Continuous with −Eq. 4 at δ = 0.
+    at its contact value (Derjaguin, Muller, Toporov, J. Colloid Interface Sci. 53, 314
+    (1975)).  Continuous with −Eq. 4 at δ = 0.  The array form of
+    :func:`dmt_contact_force_scalar`.
     """
-    delta = np.clip(np.asarray(indentation, dtype=float), 0.0, None)
-    return 4.0 / 3.0 * effective_modulus * math.sqrt(  # type: ignore[no-any-return]
-        tip_radius
-    ) * delta**1.5 - hamaker_constant * tip_radius / (6.0 * contact_distance**2)
+    return _dmt_contact_force_u(  # type: ignore[no-any-return]
+        np.asarray(indentation, dtype=float),
+        float(effective_modulus),
+        float(tip_radius),
+        float(hamaker_constant),
+        float(contact_distance),
+    )
 
 
 @numba.njit(cache=True)

@@ -25,6 +25,8 @@ __all__ = [
     "fourier_coefficients",
     "fourier_coefficients_printed",
     "fourier_series",
+    "linear_static_height",
+    "linear_static_height_scalar",
     "rectangular_pulse",
     "residence_fraction",
     "residence_fraction_linear",
@@ -93,6 +95,9 @@ def residence_fraction_linear_scalar(z: float, free_amplitude: float, cutoff: fl
 
     valid for d_c ≪ A_f and |z| ≪ A_f; the next terms are O((d_c/A_f)^{3/2}) (the x/12 of
     arccos(1 − x) = sqrt(2x)(1 + x/12 + ...)) and O(z²/A_f²).  Eq. 15 prints '2d' for 2d_c.
+
+    J_0 F_ext times this at z = 0 is the P of :func:`linear_static_height_scalar`, which rounds
+    in another order (see there why both are kept).
     """
     return math.sqrt(2.0 * cutoff / free_amplitude) / math.pi * (1.0 + z / (2.0 * free_amplitude))
 
@@ -110,6 +115,40 @@ def residence_fraction_linear(
     """Eq. 15, the array form of :func:`residence_fraction_linear_scalar` (see there)."""
     return _residence_fraction_linear_u(  # type: ignore[no-any-return]
         np.asarray(z, dtype=float), float(free_amplitude), float(cutoff_distance)
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def linear_static_height_scalar(free_amplitude: float, j0_fext: float, cutoff: float) -> float:
+    """P = J_0 F_ext (1/π) sqrt(2 d_c/A_f) [m]: the height of Eq. 16 for t ≫ τ_N, the static
+    source J_0 F_ext τ_res/T with the τ_res/T of Eq. 15 at z = 0, and the P of the Appendix
+    (Eqs. A6-A9).  At A_f = 1 m it is the first fit parameter of Fig. 11(a),
+    p = (J_0 F_ext/π) sqrt(2 d_c) [m^1.5] (P = p/sqrt(A_f)).  Array form
+    :func:`linear_static_height`.
+
+    Evaluated as (J_0 F_ext/π)·sqrt(2d_c/A_f), the order the linearized model has always used;
+    J_0 F_ext times :func:`residence_fraction_linear_scalar` at z = 0 rounds as
+    J_0 F_ext·(sqrt(2d_c/A_f)/π), which can differ in the last bit, so the two are kept (each
+    keeps its callers' bits: the linearized solution here, the growth models' source there) and
+    tests/physics/test_scalar_forms.py checks that they agree to 1e-15.
+    """
+    return j0_fext / math.pi * math.sqrt(2.0 * cutoff / free_amplitude)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _linear_static_height_u(
+    free_amplitude: float, j0_fext: float, cutoff: float
+) -> float:  # pragma: no cover - compiled
+    return linear_static_height_scalar(free_amplitude, j0_fext, cutoff)
+
+
+def linear_static_height(
+    free_amplitude: ArrayLike, j0_fext: float, cutoff_distance: float
+) -> NDArray[np.float64]:
+    """P = J_0 F_ext (1/π) sqrt(2 d_c/A_f) [m] (Eq. 16 for t ≫ τ_N; the Appendix's P): the
+    array form of :func:`linear_static_height_scalar` (see there)."""
+    return _linear_static_height_u(  # type: ignore[no-any-return]
+        np.asarray(free_amplitude, dtype=float), float(j0_fext), float(cutoff_distance)
     )
 
 

@@ -2,19 +2,24 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "compliance_from_modulus",
     "creep_compliance",
+    "creep_compliance_scalar",
     "cylinder_stiffness",
     "hereditary_height",
     "modulus_from_product",
     "sls_creep_compliance",
+    "sls_creep_compliance_scalar",
     "step_response_height",
+    "step_response_height_scalar",
 ]
 
 
@@ -51,28 +56,88 @@ def cylinder_stiffness(
     return {"short": np.full(h.shape, modulus * diameter), "tall": tall}
 
 
+@numba.njit(cache=True, error_model="numpy")
+def creep_compliance_scalar(t: float, compliance: float, relaxation_time: float) -> float:
+    """Kelvin-Voigt creep function [m/N], Eq. 9, at one time t [s]:
+    J(t) = J_0 [1 − exp(−t/τ_N)] for t ≥ 0, 0 before (and for a NaN t); 1 − exp(−x) as
+    −expm1(−x), exact to round-off for t ≪ τ_N (array form :func:`creep_compliance`)."""
+    if not t >= 0.0:
+        return 0.0
+    return compliance * -math.expm1(-t / relaxation_time)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _creep_compliance_u(
+    t: float, compliance: float, relaxation_time: float
+) -> float:  # pragma: no cover - compiled
+    return creep_compliance_scalar(t, compliance, relaxation_time)
+
+
 def creep_compliance(
     t: ArrayLike, compliance: float, relaxation_time: float
 ) -> NDArray[np.float64]:
     """Creep function J(t) = J_0 [1 − exp(−t/τ_N)] for t ≥ 0, 0 before [m/N], Eq. 9
-    (a Kelvin-Voigt solid)."""
-    t = np.asarray(t, dtype=float)
-    return np.where(t >= 0, compliance * -np.expm1(-np.clip(t, 0, None) / relaxation_time), 0.0)
+    (a Kelvin-Voigt solid).  The array form of :func:`creep_compliance_scalar`."""
+    return _creep_compliance_u(  # type: ignore[no-any-return]
+        np.asarray(t, dtype=float), float(compliance), float(relaxation_time)
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def sls_creep_compliance_scalar(
+    t: float, glassy_compliance: float, equilibrium_compliance: float, relaxation_time: float
+) -> float:
+    """Standard linear solid creep [m/N] at one time t [s]:
+    J(t) = J_g + (J_e − J_g)(1 − exp(−t/τ)) for t ≥ 0, 0 before (and for a NaN t)
+    (array form :func:`sls_creep_compliance`, see there)."""
+    if not t >= 0.0:
+        return 0.0
+    return glassy_compliance + (equilibrium_compliance - glassy_compliance) * -math.expm1(
+        -t / relaxation_time
+    )
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _sls_creep_compliance_u(
+    t: float, glassy_compliance: float, equilibrium_compliance: float, relaxation_time: float
+) -> float:  # pragma: no cover - compiled
+    return sls_creep_compliance_scalar(
+        t, glassy_compliance, equilibrium_compliance, relaxation_time
+    )
 
 
 def sls_creep_compliance(
     t: ArrayLike, glassy_compliance: float, equilibrium_compliance: float, relaxation_time: float
 ) -> NDArray[np.float64]:
-    """Standard linear solid creep: J(t) = J_g + (J_e − J_g)(1 − exp(−t/τ)) for t ≥ 0 [m/N].
+    """Standard linear solid creep: J(t) = J_g + (J_e − J_g)(1 − exp(−t/τ)) for t ≥ 0 [m/N]
+    (the standard linear solid of Zener, *Elasticity and Anelasticity of Metals*, 1948).
 
-    J_g = 0 recovers Eq. 9 with J_0 = J_e.
+    J_g = 0 recovers Eq. 9 with J_0 = J_e.  The array form of
+    :func:`sls_creep_compliance_scalar`.
     """
-    t = np.asarray(t, dtype=float)
-    tp = np.clip(t, 0, None)
-    val = glassy_compliance + (equilibrium_compliance - glassy_compliance) * -np.expm1(
-        -tp / relaxation_time
+    return _sls_creep_compliance_u(  # type: ignore[no-any-return]
+        np.asarray(t, dtype=float),
+        float(glassy_compliance),
+        float(equilibrium_compliance),
+        float(relaxation_time),
     )
-    return np.where(t >= 0, val, 0.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def step_response_height_scalar(
+    t: float, j0_fext: float, residence_fraction: float, relaxation_time: float
+) -> float:
+    """Eq. 11 at one time t [s]: the creep of Eq. 9 under the static force F_ext τ_res/T,
+    h(t) = J_0 F_ext (τ_res/T) [1 − exp(−t/τ_N)] [m] (array form
+    :func:`step_response_height`)."""
+    return creep_compliance_scalar(t, j0_fext * residence_fraction, relaxation_time)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _step_response_height_u(
+    t: float, j0_fext: float, residence_fraction: float, relaxation_time: float
+) -> float:  # pragma: no cover - compiled
+    return step_response_height_scalar(t, j0_fext, residence_fraction, relaxation_time)
 
 
 def step_response_height(
@@ -81,8 +146,15 @@ def step_response_height(
     """Height under a constant static force F_ext τ_res/T switched on at t = 0 [m], Eq. 11:
 
     h(t) = J_0 F_ext (τ_res/T) [1 − exp(−t/τ_N)].
+
+    The array form of :func:`step_response_height_scalar`.
     """
-    return creep_compliance(t, j0_fext * residence_fraction, relaxation_time)
+    return _step_response_height_u(  # type: ignore[no-any-return]
+        np.asarray(t, dtype=float),
+        float(j0_fext),
+        float(residence_fraction),
+        float(relaxation_time),
+    )
 
 
 def hereditary_height(
