@@ -38,10 +38,12 @@ The coefficients are packed in a :class:`ForceParams` named tuple by :func:`forc
 in whatever consistent units the caller uses (the integrator uses lengths in A_f and forces in
 k·A_f; :func:`tip_sample_force` uses SI).  Eq. 4 (and its derivative) and the Hertz term are
 not written here: they are the compiled scalars of :mod:`tapgrowth.physics.forces`
-(:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar` with the prescaled c_vdw and
-divisor 1, :func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), in the operation
-order this law has always used.  Editing them there does not invalidate the cached kernels:
-clear numba's caches (docs/development.md).
+(:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar` with the prescaled −c_vdw, the
+force on the tip, and divisor 1;
+:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), in the operation order this
+law has always used (the same machine code: the scalars are inlined, and the sign carried by
+the coefficient is hoisted out of the loop).  Editing them there does not invalidate the
+cached kernels: clear numba's caches (docs/development.md).
 """
 
 from __future__ import annotations
@@ -199,8 +201,8 @@ def tip_force(
         if side != 0:
             con = side < 0
         if not con:
-            fa = -vdw_force_prescaled_scalar(d, p.vdw, 1.0)
-            dfa = -vdw_force_derivative_prescaled_scalar(d, p.vdw, 1.0)
+            fa = vdw_force_prescaled_scalar(d, -p.vdw, 1.0)
+            dfa = vdw_force_derivative_prescaled_scalar(d, -p.vdw, 1.0)
             return fa, fa, 0.0, dfa, dfa
         delta = a0 - d
         a = _jkr_radius(delta, p)
@@ -227,8 +229,8 @@ def tip_force(
         fa = -p.step if in_dc else 0.0
         dfa = 0.0
     elif far:
-        fa = -vdw_force_prescaled_scalar(d, p.vdw, 1.0)
-        dfa = -vdw_force_derivative_prescaled_scalar(d, p.vdw, 1.0)
+        fa = vdw_force_prescaled_scalar(d, -p.vdw, 1.0)
+        dfa = vdw_force_derivative_prescaled_scalar(d, -p.vdw, 1.0)
     else:
         fa = -p.adh
         dfa = 0.0

@@ -6,6 +6,15 @@ derived from it (a ``numba.vectorize`` ufunc calling the scalar, plus the array 
 checks).  tests/physics/test_scalar_forms.py checks every ``*_scalar`` of ``__all__`` against
 its array form.
 
+Where a kernel needs a formula in its own units, it calls a ``*_prescaled_scalar`` of the
+module (:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar`, its derivative, and
+:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), written in the operation order
+the kernel uses so that its results keep their bits.  Eq. 4 has one such form, which the SI
+scalar calls; the Hertz term and the Appendix's P
+(:func:`~tapgrowth.physics.residence.linear_static_height_scalar` against J_0 F_ext times
+Eq. 15) round differently in their two uses, so both spellings are kept, each docstring says
+why, and the test checks that they agree to 1e-15.
+
 Imports nothing of the package but :mod:`tapgrowth.params`, :mod:`tapgrowth.units` and
 :mod:`tapgrowth.errors`.
 """

@@ -38,10 +38,10 @@ def vdw_force_prescaled_scalar(distance: float, coefficient: float, divisor: flo
     F = c / (n d²) (a magnitude; the attraction points toward the sample).
 
     In SI, c = H R [J m] and n = 6 (:func:`vdw_force_scalar`); a caller that packs the whole
-    prefactor c = HR/(6 F0 L²) in its own units (the time-domain force law,
-    :func:`tapgrowth.dynamics.forces.tip_force`) passes n = 1, and n·d² = d² exactly.  The one
-    place Eq. 4 is written: both spellings keep the operation order (and so the bits) of
-    H R/(6 d²) and of c/d².
+    prefactor c = HR/(6 F0 L²) in its own units passes n = 1, and n·d² = d² exactly; c may
+    carry a sign (the time-domain force law, :func:`tapgrowth.dynamics.forces.tip_force`,
+    passes −c for the force on the tip, upward positive).  The one place Eq. 4 is written:
+    both spellings keep the operation order (and so the bits) of H R/(6 d²) and of c/d².
     """
     return coefficient / (divisor * (distance * distance))
 
