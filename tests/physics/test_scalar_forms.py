@@ -62,26 +62,60 @@ def test_every_scalar_has_an_array_form() -> None:
 
 
 @pytest.mark.parametrize(("name", "scalar", "array"), _PAIRS, ids=[p[0] for p in _PAIRS])
-def test_scalar_form_equals_array_form(name: str, scalar: Any, array: Callable[..., Any]) -> None:
+@settings(deadline=None, max_examples=60)
+@given(data=st.data())
+def test_scalar_form_equals_array_form(
+    name: str, scalar: Any, array: Callable[..., Any], data: st.DataObject
+) -> None:
+    # @given on the parametrized test itself: hypothesis's pytest plugin then keys its example
+    # database by the test id, so a failing example of one pair is not replayed on the others
+    # (an inner @given function has the same source, hence the same key, for every pair).
     params = list(inspect.signature(scalar.py_func).parameters)
     missing = [p for p in params if p not in _ARGS]
     assert not missing, f"{name}: add a strategy for {missing}"
+    rows = data.draw(st.lists(st.tuples(*(_ARGS[p] for p in params)), min_size=1, max_size=6))
+    cols = list(zip(*rows, strict=True))
+    first = np.array(cols[0])
+    for k in range(len(rows)):  # the other arguments are scalars in the array API
+        others = [c[k] for c in cols[1:]]
+        try:
+            vec = array(first, *others)
+        except DomainError:  # outside the array form's domain (it refuses, the scalar clips)
+            assume(False)
+        want = [scalar(float(x), *others) for x in first]
+        np.testing.assert_array_equal(np.asarray(vec, dtype=float), want)
 
-    @settings(deadline=None, max_examples=60)
-    @given(st.lists(st.tuples(*(_ARGS[p] for p in params)), min_size=1, max_size=6))
-    def check(rows: list[tuple[float, ...]]) -> None:
-        cols = list(zip(*rows, strict=True))
-        first = np.array(cols[0])
-        for k in range(len(rows)):  # the other arguments are scalars in the array API
-            others = [c[k] for c in cols[1:]]
+
+@pytest.mark.parametrize(("name", "scalar", "array"), _PAIRS, ids=[p[0] for p in _PAIRS])
+def test_scalar_and_array_forms_at_the_ends_of_their_domain(
+    name: str, scalar: Any, array: Callable[..., Any]
+) -> None:
+    """Every combination of the ends of each argument's range (and the smallest subnormals, 0
+    and −0 where inside it), with warnings as errors: hypothesis reaches these corners only
+    now and then.  The Derjaguin factor overflowed there (R_p = Φ²/(8h) for h = 5e-324)."""
+    import itertools
+    import warnings
+
+    def corners(name: str) -> list[float]:
+        s = repr(_ARGS[name])
+        lo = float(s.split("min_value=")[1].split(",")[0])
+        hi = float(s.split("max_value=")[1].split(")")[0])
+        c = {lo, hi, 0.5 * (lo + hi)}
+        c |= {v for v in (0.0, -0.0, 5e-324, -5e-324, 1e-320) if lo <= v <= hi}
+        return sorted(c)
+
+    params = list(inspect.signature(scalar.py_func).parameters)
+    first = np.array(corners(params[0]))
+    for others in itertools.product(*(corners(p) for p in params[1:])):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
             try:
                 vec = array(first, *others)
-            except DomainError:  # outside the array form's domain (it refuses, the scalar clips)
-                assume(False)
-            want = [scalar(float(x), *others) for x in first]
-            np.testing.assert_array_equal(np.asarray(vec, dtype=float), want)
-
-    check()
+            except DomainError:
+                continue
+        want = [scalar(float(x), *others) for x in first]
+        np.testing.assert_array_equal(np.asarray(vec, dtype=float), want)
+        assert not np.isnan(want).any(), (name, others)
 
 
 # The kernels' spellings of a formula that are not paired with an array form of their own (their

@@ -274,10 +274,19 @@ def dmt_contact_force(
 def derjaguin_factor_scalar(height: float, tip_radius: float, diameter: float) -> float:
     """Sphere-sphere over sphere-plane force ratio R_p/(R + R_p) for a protuberance of height h
     whose spherical cap of base diameter Φ has R_p = (Φ²/4 + h²)/(2h), under a tip of radius
-    R (Sec. IV, Derjaguin); 1 for h ≤ 0 (a flat surface) or R ≤ 0."""
+    R (Sec. IV, Derjaguin); 1 for h ≤ 0 (a flat surface) or R ≤ 0.
+
+    Also 1, the flat-surface limit, where R_p > 1e300 m: R + R_p rounds to R_p there (for any
+    R below 1e284 m), so the ratio is 1 exactly, and R_p itself would overflow for the
+    smallest subnormal heights (h ~ 1e-323 m with Φ ≳ 85 nm gave inf/inf = NaN, and the
+    array form an overflow warning)."""
     if tip_radius <= 0.0 or height <= 0.0:
         return 1.0
-    rp = (diameter * diameter / 4.0 + height * height) / (2.0 * height)
+    num = diameter * diameter / 4.0 + height * height
+    two_h = 2.0 * height
+    if num > two_h * 1e300:
+        return 1.0
+    rp = num / two_h
     return rp / (tip_radius + rp)
 
 
