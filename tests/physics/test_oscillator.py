@@ -6,13 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from tapgrowth.params import Cantilever
 from tapgrowth.physics import adiabatic_rate_limits, free_amplitude, free_phase, ring_down_time
 
 
-def test_free_amplitude_limits():
+def test_free_amplitude_limits() -> None:
     wr, q = 2 * math.pi * 300e3, 400.0
     beta = wr / (2 * q)
     a = 1e-10
@@ -23,11 +24,11 @@ def test_free_amplitude_limits():
     assert free_phase(1e3 * wr, wr, beta) == pytest.approx(math.pi, abs=1e-5)
 
 
-def test_free_amplitude_against_time_integration():
+def test_free_amplitude_against_time_integration() -> None:
     """Steady state of x'' + 2βx' + ω_r² x = a ω_r² cos ωt, integrated independently."""
     wr, beta, w, a = 2 * math.pi, 0.05, 2 * math.pi * 0.97, 1.0
 
-    def rhs(t, y):
+    def rhs(t: float, y: NDArray[np.float64]) -> list[float]:
         return [y[1], -2 * beta * y[1] - wr**2 * y[0] + a * wr**2 * math.cos(w * t)]
 
     t_end = 40 / beta  # many ring-down times
@@ -41,7 +42,7 @@ def test_free_amplitude_against_time_integration():
     assert math.atan2(s, c) == pytest.approx(float(free_phase(w, wr, beta)), abs=1e-4)
 
 
-def test_ring_down_time_matches_paper_and_exposes_beta_misprint():
+def test_ring_down_time_matches_paper_and_exposes_beta_misprint() -> None:
     lever = Cantilever()
     tau = ring_down_time(lever)
     # Sec. III.A: "the relaxation time of the oscillator is 1/beta = tau = 4.9e-4 s"
@@ -53,13 +54,13 @@ def test_ring_down_time_matches_paper_and_exposes_beta_misprint():
     assert lever.ring_down_time == pytest.approx(tau)
 
 
-def test_ring_down_time_against_free_decay():
+def test_ring_down_time_against_free_decay() -> None:
     """Amplitude of an undriven damped oscillator decays as exp(-t/tau) with tau = 2Q/omega_r."""
     lever = Cantilever(resonance_frequency=1.0, quality_factor=20.0)
     wr = lever.angular_resonance
     beta = wr / (2 * lever.quality_factor)
 
-    def rhs(t, y):
+    def rhs(t: float, y: NDArray[np.float64]) -> list[float]:
         return [y[1], -2 * beta * y[1] - wr**2 * y[0]]
 
     tau = ring_down_time(lever)
@@ -72,7 +73,7 @@ def test_ring_down_time_against_free_decay():
     assert amp[-1] / amp[0] == pytest.approx(math.exp(-1), rel=2e-2)
 
 
-def test_adiabatic_limits_paper_numbers():
+def test_adiabatic_limits_paper_numbers() -> None:
     lin, nonlin = adiabatic_rate_limits(10e-9, Cantilever())
     assert lin == pytest.approx(2e-5, rel=0.05)  # 2e4 nm/s
     assert nonlin == pytest.approx(3e-3, rel=0.05)  # 3e6 nm/s

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from numpy.typing import NDArray
 
 from tapgrowth.errors import DomainError
 from tapgrowth.physics import (
@@ -20,20 +22,22 @@ from tapgrowth.physics import (
 )
 
 
-def _measured_fraction(amp, dc, offset, n=400_001):
+def _measured_fraction(amp: float, dc: float, offset: float, n: int = 400_001) -> float:
     """Fraction of a period during which A(1 - cos wt) + s <= d_c, counted on a fine grid."""
     th = np.linspace(0, 2 * np.pi, n, endpoint=False)
     return float(np.mean(amp * (1 - np.cos(th)) + offset <= dc))
 
 
 @given(amp=st.floats(1.6e-9, 100e-9), dc=st.floats(0.1e-9, 3e-9), offset=st.floats(0, 4e-9))
-def test_residence_fraction_is_measured_fraction_and_bounded(amp, dc, offset):
+def test_residence_fraction_is_measured_fraction_and_bounded(
+    amp: float, dc: float, offset: float
+) -> None:
     phi = float(residence_fraction(amp, dc, offset))
     assert 0.0 <= phi <= 1.0
     assert phi == pytest.approx(_measured_fraction(amp, dc, offset), abs=2e-5)
 
 
-def test_eq6_values():
+def test_eq6_values() -> None:
     # A_f = 10 nm, d_c = 3 nm: arccos(0.7)/pi
     assert float(residence_fraction(10e-9, 3e-9)) == pytest.approx(math.acos(0.7) / math.pi)
     # the larger the amplitude, the shorter the residence
@@ -42,13 +46,13 @@ def test_eq6_values():
     assert float(residence_fraction(1.5e-9, 3e-9)) == pytest.approx(1.0)
 
 
-def test_collapse_domain_error():
+def test_collapse_domain_error() -> None:
     with pytest.raises(DomainError, match="collapse"):
         residence_fraction(1.4e-9, 3e-9)
     assert float(residence_fraction(1.4e-9, 3e-9, clip=True)) == 1.0
 
 
-def test_linearized_residence_is_first_order():
+def test_linearized_residence_is_first_order() -> None:
     dc = 3e-9
     for af in (30e-9, 300e-9, 3000e-9):
         exact = float(residence_fraction(af, dc))
@@ -64,7 +68,9 @@ def test_linearized_residence_is_first_order():
     assert d_lin == pytest.approx(d_exact, rel=0.02)
 
 
-def _numeric_cosine_coefficients(f, n_terms, n=2**16):
+def _numeric_cosine_coefficients(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]], n_terms: int, n: int = 2**16
+) -> NDArray[np.float64]:
     t = np.arange(n) / n  # T = 1
     y = f(t)
     return np.array(
@@ -72,7 +78,7 @@ def _numeric_cosine_coefficients(f, n_terms, n=2**16):
     )
 
 
-def test_centred_pulse_coefficients():
+def test_centred_pulse_coefficients() -> None:
     phi = 0.2532
     c = fourier_coefficients(phi, 30)
     numeric = _numeric_cosine_coefficients(lambda t: rectangular_pulse(t, 1.0, phi), 30)
@@ -88,11 +94,11 @@ def test_centred_pulse_coefficients():
     assert errs[2] < 1e-3
 
 
-def test_printed_eq7_coefficients_are_the_cosine_half_of_an_uncentred_pulse():
+def test_printed_eq7_coefficients_are_the_cosine_half_of_an_uncentred_pulse() -> None:
     phi = 0.2532
     printed = fourier_coefficients_printed(phi, 30)
 
-    def shifted(t):  # pulse on [0, tau_res]
+    def shifted(t: NDArray[np.float64]) -> NDArray[np.float64]:  # pulse on [0, tau_res]
         return (np.mod(t, 1.0) < phi).astype(float)
 
     assert np.allclose(printed, _numeric_cosine_coefficients(shifted, 30), atol=2e-4)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from tapgrowth.physics import (
@@ -17,12 +18,12 @@ from tapgrowth.physics import (
 )
 
 
-def test_sec3c_stiffness():
+def test_sec3c_stiffness() -> None:
     # G0 = 1e8 Pa, Phi = 10 nm -> k0 = 1 N/m, J0 = 1 m/N
     assert compliance_from_modulus(1e8, 10e-9) == pytest.approx(1.0)
 
 
-def test_sec4_modulus_estimate_is_inconsistent_as_printed():
+def test_sec4_modulus_estimate_is_inconsistent_as_printed() -> None:
     """'J0 F_ext between 5 and 10 nm, R = 10 nm, F_ext = 2 nN give G between 1e8 and 5e7'."""
     g5 = modulus_from_product(5e-9, 2e-9, 20e-9)
     g10 = modulus_from_product(10e-9, 2e-9, 20e-9)
@@ -32,13 +33,13 @@ def test_sec4_modulus_estimate_is_inconsistent_as_printed():
     assert modulus_from_product(10e-9, 10e-9, 20e-9) == pytest.approx(5e7)
 
 
-def test_cylinder_crossover_at_phi():
+def test_cylinder_crossover_at_phi() -> None:
     s = cylinder_stiffness(1e8, 20e-9, np.array([10e-9, 20e-9, 40e-9]))
     assert s["tall"][1] == pytest.approx(s["short"][1])
     assert s["tall"][0] > s["short"][0] and s["tall"][2] < s["short"][2]
 
 
-def test_creep_and_step_response():
+def test_creep_and_step_response() -> None:
     t = np.array([-1.0, 0.0, 1e-4, 1e9])
     j = creep_compliance(t, 2.0, 1e-4)
     assert j[0] == 0 and j[1] == 0 and j[2] == pytest.approx(2 * (1 - np.exp(-1)))
@@ -49,11 +50,11 @@ def test_creep_and_step_response():
     assert h[0] == pytest.approx(15e-9 * 0.25 * (1 - np.exp(-1)))
 
 
-def test_eq10_with_eq9_is_the_kelvin_voigt_equation():
+def test_eq10_with_eq9_is_the_kelvin_voigt_equation() -> None:
     """Boltzmann superposition of Eq. 10 with the creep of Eq. 9 solves tau h' + h = J0 F."""
     tau, j0 = 1e-4, 3.0
 
-    def force(t):
+    def force(t: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.where(t > 0, 1e-9 * (1 + 0.5 * np.sin(2e4 * t)), 0.0)
 
     t = np.linspace(0, 5e-4, 3001)
