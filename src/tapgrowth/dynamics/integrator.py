@@ -739,12 +739,50 @@ def _run_impl(a: KernelArgs, kind: int, law: int, ifrk4: bool) -> int:
     return row
 
 
+_Ints4 = tuple[int, int, int, int]
+_Float3 = tuple[float, float, float]
+_Surf = tuple[float, float, float, float, bool]
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _bundle(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> KernelArgs:
+    """The named bundles of a kernel call, built inside the compiled code from plain tuples:
+    numba's dispatcher types a plain tuple of floats in C in about a microsecond, a nested
+    named tuple in Python in about fifteen (the set-up cost of every call)."""
+    return KernelArgs(
+        state, zc_start, zc_rate, Steps(*steps), ForceParams(*force), SurfaceParams(*surface),
+        Drive(*drive), out,
+    )  # fmt: skip
+
+
 def _law_names() -> dict[int, str]:
     """Each compiled force law code and the first name of FORCE_LAWS that selects it."""
     names: dict[int, str] = {}
     for name, code in FORCE_LAWS.items():
         names.setdefault(code, name)
     return names
+
+
+# the parameters of a generated kernel: plain tuples, which numba's dispatcher types fast
+_KERNEL_PARAMS = (
+    "state: np.ndarray",
+    "zc_start: np.ndarray",
+    "zc_rate: float",
+    "steps: _Ints4",
+    "force: tuple[float, ...]",
+    "surface: _Surf",
+    "drive: _Float3",
+    "out: np.ndarray",
+)
 
 
 def _kernel_name(scheme: str, surface: str, law: str) -> str:
@@ -762,7 +800,10 @@ def kernel_source() -> str:
     for scheme, surface, law in _kernel_product():
         blocks.append(
             '@numba.njit(cache=True, error_model="numpy")\n'
-            f"def {_kernel_name(scheme, surface, law)}(a: KernelArgs) -> int:\n"
+            f"def {_kernel_name(scheme, surface, law)}(\n"
+            + "".join(f"    {arg},\n" for arg in _KERNEL_PARAMS)
+            + ") -> int:\n"
+            "    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)\n"
             f"    return _run_impl(a, {SURFACE_KINDS[surface]}, {FORCE_LAWS[law]}, "
             f"{scheme == 'ifrk4'})\n"
         )
@@ -771,92 +812,272 @@ def kernel_source() -> str:
 
 # --- generated kernels: the output of kernel_source(), do not edit by hand ---
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_rigid_vdw_dmt(a: KernelArgs) -> int:
+def _run_ifrk4_rigid_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 0, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_rigid_rectangular(a: KernelArgs) -> int:
+def _run_ifrk4_rigid_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 1, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_rigid_jkr(a: KernelArgs) -> int:
+def _run_ifrk4_rigid_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 2, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_kelvin_voigt_vdw_dmt(a: KernelArgs) -> int:
+def _run_ifrk4_kelvin_voigt_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 0, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_kelvin_voigt_rectangular(a: KernelArgs) -> int:
+def _run_ifrk4_kelvin_voigt_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 1, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_kelvin_voigt_jkr(a: KernelArgs) -> int:
+def _run_ifrk4_kelvin_voigt_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 2, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_sls_vdw_dmt(a: KernelArgs) -> int:
+def _run_ifrk4_sls_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 0, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_sls_rectangular(a: KernelArgs) -> int:
+def _run_ifrk4_sls_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 1, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_ifrk4_sls_jkr(a: KernelArgs) -> int:
+def _run_ifrk4_sls_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 2, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_rigid_vdw_dmt(a: KernelArgs) -> int:
+def _run_rk4_rigid_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 0, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_rigid_rectangular(a: KernelArgs) -> int:
+def _run_rk4_rigid_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 1, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_rigid_jkr(a: KernelArgs) -> int:
+def _run_rk4_rigid_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 0, 2, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_kelvin_voigt_vdw_dmt(a: KernelArgs) -> int:
+def _run_rk4_kelvin_voigt_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 0, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_kelvin_voigt_rectangular(a: KernelArgs) -> int:
+def _run_rk4_kelvin_voigt_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 1, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_kelvin_voigt_jkr(a: KernelArgs) -> int:
+def _run_rk4_kelvin_voigt_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 1, 2, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_sls_vdw_dmt(a: KernelArgs) -> int:
+def _run_rk4_sls_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 0, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_sls_rectangular(a: KernelArgs) -> int:
+def _run_rk4_sls_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 1, False)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _run_rk4_sls_jkr(a: KernelArgs) -> int:
+def _run_rk4_sls_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    drive: _Float3,
+    out: np.ndarray,
+) -> int:
+    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)
     return _run_impl(a, 2, 2, False)
 
 
@@ -919,14 +1140,15 @@ def run_segments(
             f"law = {law!r}: must be one of the compiled law codes {sorted(_law_names())}"
         ) from None
     t = float(tau)
-    args = KernelArgs(
-        state,
-        zc_start,
-        float(zc_rate),
-        Steps(int(n_periods), int(n_skip), int(n_avg), int(n_steps)),
-        ForceParams(*(float(v) for v in c)),
-        SurfaceParams(t, 1.0 / t if t > 0.0 else 0.0, float(jj), float(jg), bool(attract_only)),
-        Drive(float(om), float(q), float(fd)),
-        out,
+    return int(
+        kernel(
+            state,
+            zc_start,
+            float(zc_rate),
+            (int(n_periods), int(n_skip), int(n_avg), int(n_steps)),
+            tuple([float(v) for v in c]),
+            (t, 1.0 / t if t > 0.0 else 0.0, float(jj), float(jg), bool(attract_only)),
+            (float(om), float(q), float(fd)),
+            out,
+        )
     )
-    return int(kernel(args))
