@@ -237,14 +237,34 @@ def test_arm_coefficients_exact_for_linear_input() -> None:
     np.testing.assert_allclose(e * y0 + b * g0 + c * (g1 - g0), exact, rtol=1e-9, atol=1e-12)
 
 
-def test_ramp_and_point_mass_kernels_refuse_the_maxwell_surface() -> None:
-    from tapgrowth.dynamics.spectroscopy import ramp
-
+def test_point_mass_kernels_refuse_the_maxwell_surface() -> None:
     s = _system()
-    with pytest.raises(ParameterError, match="ramp"):
-        ramp(s, 20e-9, 1e-6, 1e-4)
     with pytest.raises(ParameterError, match="maxwell_args"):
         s.kernel_args()
+
+
+def test_slow_ramp_is_the_point_by_point_curve() -> None:
+    """A continuous approach ramp over the generalized-Maxwell surface tends to the
+    stepwise curve (state carried, each point settled) as the ramp slows: the amplitude at
+    the points' distances differs by less than 0.1 % at 0.02 nm per period, and by less than
+    0.6 of that at a quarter of the speed (the lag of the settling lever falls with the
+    speed; a floor of about 1e-4 is the cycle-to-cycle scatter of the contacts detected at
+    the step ends)."""
+    from tapgrowth.dynamics.spectroscopy import ramp
+
+    s = _system(steps_per_period=256, periods_per_point=100)
+    zc = np.array([22e-9, 20e-9, 18e-9, 16e-9])
+    steps = approach_retract(s, 22e-9, 16e-9, 2e-9, retrace=False)
+    assert steps.contact_fraction[-1] > 0.02  # the last points tap
+    f = s.cantilever.drive_frequency
+    errs = []
+    for periods in (500, 2000):
+        r = ramp(s, 24e-9, -10e-9 * f / periods, periods / f)
+        assert r.indentation_onset is not None and r.indentation_onset.max() > 0
+        amp = np.interp(zc, r.zc[::-1], r.amplitude[::-1])
+        errs.append(float(np.max(np.abs(amp / steps.amplitude - 1.0))))
+    assert errs[0] < 1e-3
+    assert errs[1] < 0.6 * errs[0]
 
 
 def test_indentation_of_the_point_mass_surfaces_is_a0_minus_min_gap() -> None:
@@ -262,10 +282,11 @@ def test_bad_inputs() -> None:
         _system(prony_times=(1e-6,), prony_moduli=(1e8, 2e8))
     with pytest.raises(ParameterError, match="G_e"):
         _system(prony_moduli=(0.0, 0.0, 0.0), equilibrium_modulus=0.0)
-    with pytest.raises(ParameterError, match="kind"):
+    with pytest.raises(ParameterError, match="Lawson"):  # the modes over a point-mass surface
         TappingSystem.from_flat(
-            kind="rigid", mode_frequency=[1e5, 6e5], mode_stiffness=[1, 40], mode_quality=[9, 9]
-        )
+            kind="rigid", mode_frequency=[1e5, 6e5], mode_stiffness=[1, 40], mode_quality=[9, 9],
+            scheme="rk4",
+        )  # fmt: skip
     with pytest.raises(ParameterError, match="one length"):
         _system(mode_frequency=[1e5, 6e5], mode_stiffness=[1], mode_quality=[9, 9])
     with pytest.raises(ParameterError, match="highest mode"):

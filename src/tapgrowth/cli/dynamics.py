@@ -136,7 +136,7 @@ def _system_fields() -> dict[str, dataclasses.Field[Any]]:
     default=None,
     help="Resonance frequencies of 1 to 3 flexural eigenmodes, comma-separated, the first "
     "first (45kHz,280kHz,792kHz); replaces --resonance-frequency.  Needs --mode-stiffness and "
-    "--mode-quality; more than one mode only over --surface generalized-maxwell.",
+    "--mode-quality.",
 )
 @click.option(
     "--mode-stiffness",

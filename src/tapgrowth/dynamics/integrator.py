@@ -744,6 +744,443 @@ _Float3 = tuple[float, float, float]
 _Surf = tuple[float, float, float, float, bool]
 
 
+# ---- the cantilever of 1 to 3 flexural eigenmodes (the multi-mode kernels) ----------------
+#
+# Modes j = 1..n of x_j'' + (Ω_j/Q_j) x_j' + Ω_j² x_j = Ω_j² κ_j [δ_j1 f_d cos u + f_ts],
+# κ_j = k_1/k_j, tip deflection x = Σ_j x_j (the modal equations of Rodríguez & García, Appl.
+# Phys. Lett. 80, 1646 (2002); one mode is the point-mass equation above).  The force and the
+# surface see only the sums x = Σ x_j and x' = Σ x_j', and the Lawson stages are linear in the
+# forces, so a multi-mode step is the one-mode step with the sums of the modes' propagated
+# deviations and the coefficients Σ_j e_j Ω_j² κ_j: the chain of force evaluations is the
+# same; the modes are updated one by one at the end of the step.
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lawson_modes(
+    kind: int,
+    law: int,
+    xv: tuple[np.ndarray, np.ndarray, float],
+    k1: tuple[float, float, float],
+    zs: tuple[float, float, float],
+    fp: ForceParams,
+    sp: SurfaceParams,
+    br: tuple[bool, int, int],
+    lw: tuple[float, np.ndarray, np.ndarray, np.ndarray, float, float],
+    xps: tuple[float, float, float, float, float, float],
+    work: np.ndarray,
+) -> tuple[
+    float, float, float, float, float, float, float, float, float, float, float,
+    float, float, float, float, float, float, float, float, float, float, float,
+]:  # fmt: skip
+    """One Lawson RK4 step of the multi-mode lever (:func:`_lawson` for n modes).  ``xv`` =
+    (x_j, x_j', h_v), ``lw`` = (dl, E, F, c, gh, gf) with E/F the rows (row-major 2×2) of
+    e^{A_j dl/2}, e^{A_j dl} and c_j = Ω_j² κ_j; ``xps`` the first mode's particular solution
+    (x_p, v_p) at the start, the middle and the end of the step (the others are not driven).
+    ``work`` (8 × n) receives in rows 0-3 the new x_j, x_j' and the stage velocities x_j'(2),
+    x_j'(3), x_j'(4) in rows 4-6.  Returns what :func:`_lawson` returns, with x, x' the sums
+    over the modes (x⁺ and x'⁺ the sums of the new mode states)."""
+    x, v, hv = xv
+    fts, k1h, hg1 = k1
+    zh, z1, zr = zs
+    dl, em, fm, cf, gh, gf = lw
+    itau = sp.itau
+    nm = x.size
+    hdl = 0.5 * dl
+    dl6 = dl / 6.0
+    s3x = shv = s4x = s4v = se12 = se22 = scf = 0.0
+    for j in range(nm):
+        if j == 0:
+            xp0, vp0, xph, vph, xp1, vp1 = xps
+        else:
+            xp0 = vp0 = xph = vph = xp1 = vp1 = 0.0
+        px = x[j] - xp0
+        pv = v[j] - vp0
+        bhx = xph + (em[j, 0] * px + em[j, 1] * pv)
+        bhv = vph + (em[j, 2] * px + em[j, 3] * pv)
+        bfx = xp1 + (fm[j, 0] * px + fm[j, 1] * pv)
+        bfv = vp1 + (fm[j, 2] * px + fm[j, 3] * pv)
+        work[0, j] = bhv
+        work[1, j] = bfx
+        work[2, j] = bfv
+        s3x += bhx
+        shv += bhv
+        s4x += bfx
+        s4v += bfv
+        se12 += em[j, 1] * cf[j]
+        se22 += em[j, 3] * cf[j]
+        scf += cf[j]
+    x3 = s3x
+    x2 = x3 + (hdl * se12) * fts
+    v2 = shv + (hdl * se22) * fts
+    n1h = k1h + hv * itau
+    h2 = gh * (hv + hdl * n1h)
+    fts2, _, k2h, fs2, fsa2, hg2 = _rhs(kind, law, x2, v2, h2, hg1, zh, zr, fp, sp, br)
+    v3 = shv + (hdl * scf) * fts2
+    n2h = k2h + h2 * itau
+    h3 = gh * hv + hdl * n2h
+    fts3, _, k3h, fs3, fsa3, hg3 = _rhs(kind, law, x3, v3, h3, hg2, zh, zr, fp, sp, br)
+    x4 = s4x + (dl * se12) * fts3
+    v4 = s4v + (dl * se22) * fts3
+    n3h = k3h + h3 * itau
+    h4 = gf * hv + (dl * gh) * n3h
+    fts4, _, k4h, fs4, fsa4, hg4 = _rhs(kind, law, x4, v4, h4, hg3, z1, zr, fp, sp, br)
+    n4h = k4h + h4 * itau
+    f23 = fts2 + fts3
+    x_new = v_new = 0.0
+    for j in range(nm):
+        bhv = work[0, j]
+        bfx = work[1, j]
+        bfv = work[2, j]
+        c = cf[j]
+        xn = bfx + (dl6 * c) * (fm[j, 1] * fts + 2.0 * em[j, 1] * f23)
+        vn = bfv + (dl6 * c) * (fm[j, 3] * fts + 2.0 * em[j, 3] * f23 + fts4)
+        work[4, j] = bhv + (hdl * em[j, 3] * c) * fts
+        work[5, j] = bhv + (hdl * c) * fts2
+        work[6, j] = bfv + (dl * em[j, 3] * c) * fts3
+        work[0, j] = xn
+        work[1, j] = vn
+        x_new += xn
+        v_new += vn
+    hv_new = gf * hv + dl6 * (gf * n1h + 2.0 * gh * (n2h + n3h) + n4h)
+    return (
+        x_new, v_new, hv_new, v2, h2, fts2, fs2, fsa2, hg2,
+        v3, h3, fts3, fs3, fsa3, hg3, v4, h4, fts4, fs4, fsa4, hg4, k4h,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _mode_energy(
+    fd: float, cs: tuple[float, float, float], v: np.ndarray, work: np.ndarray, dmp: np.ndarray
+) -> tuple[float, float]:
+    """The Simpson (RK4-stage) means over a step of the drive input f_d cos u x_1' (the drive
+    acts on the first mode) and of the damping loss Σ_j w_j x_j'², w_j = 1/(κ_j Ω_j Q_j), from
+    the modes' velocities at the start (``v``) and at the stages 2-4 (rows 4-6 of ``work``)."""
+    c0, ch, c1 = cs
+    dr = fd * (c0 * v[0] + 2.0 * ch * (work[4, 0] + work[5, 0]) + c1 * work[6, 0]) / 6.0
+    dm = 0.0
+    for j in range(v.size):
+        a, b, c = work[4, j], work[5, j], work[6, j]
+        dm += dmp[j] * (v[j] * v[j] + 2.0 * a * a + 2.0 * b * b + c * c) / 6.0
+    return dr, dm
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _mode_propagators(
+    om2: np.ndarray, oq: np.ndarray, dl: float, em: np.ndarray, fm: np.ndarray
+) -> None:
+    """e^{A_j dl/2} and e^{A_j dl} of every mode (rows of ``em`` and ``fm``, row-major)."""
+    for j in range(om2.size):
+        em[j, 0], em[j, 1], em[j, 2], em[j, 3] = _expm2(0.0, 1.0, -om2[j], -oq[j], 0.5 * dl)
+        fm[j, 0], fm[j, 1], fm[j, 2], fm[j, 3] = _expm2(0.0, 1.0, -om2[j], -oq[j], dl)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _split_step_modes(
+    kind: int,
+    law: int,
+    xv: tuple[np.ndarray, np.ndarray, float, float],
+    k1: tuple[float, float, float, float, float],
+    seg: tuple[float, float, float, float, float],
+    br: tuple[bool, int, int],
+    fp: ForceParams,
+    sp: SurfaceParams,
+    osc: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, float, float],
+    work: np.ndarray,
+) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """:func:`_split_step` for the multi-mode lever: the step split at θΔ where the gap meets
+    a switch of the force law.  ``xv`` = (x_j, x_j', h_v, h_g), updated in place;
+    ``osc`` = (Ω_j², Ω_j/Q_j, c_j, w_j, Re X, Im X, f_d), X the first mode's particular
+    solution.  Returns (Σ x_j, Σ x_j', h_v, h_g) at the end and the θ-weighted Simpson means
+    (the drive and the damping as :func:`_mode_energy`)."""
+    x, v, hv, hg = xv
+    zc, zr, u0, du, th = seg
+    inc, side, lv = br
+    om2, oq, cf, dmp, xre, xim, fd = osc
+    nm = x.size
+    itau = sp.itau
+    em = np.empty((nm, 4))
+    fm = np.empty((nm, 4))
+    out_fv = out_dr = out_v2 = out_fs = out_fsa = out_h = 0.0
+    ua = u0
+    za = zc
+    fa1, ka1, sa1, aa1, ga1 = k1
+    sd = side
+    xs = 0.0
+    vs = 0.0
+    for part in range(2):
+        w = th if part == 0 else 1.0 - th
+        dl = w * du
+        xs = 0.0
+        vs = 0.0
+        for j in range(nm):
+            xs += x[j]
+            vs += v[j]
+        if part == 1:
+            fa1, _, ka1, sa1, aa1, ga1 = _rhs(
+                kind, law, xs, vs, hv, hg, za, zr, fp, sp, (inc, sd, lv)
+            )
+        _mode_propagators(om2, oq, dl, em, fm)
+        gh = math.exp(-0.5 * dl * itau)
+        gf = math.exp(-dl * itau)
+        cs0, sn0 = math.cos(ua), math.sin(ua)
+        csh, snh = math.cos(ua + 0.5 * dl), math.sin(ua + 0.5 * dl)
+        cs1, sn1 = math.cos(ua + dl), math.sin(ua + dl)
+        (
+            xs_n, vs_n, hv_n, v2, h2, f2, s2, a2, g2, v3, h3, f3, s3, a3, g3, v4, h4, f4, s4, a4,
+            g4, _,
+        ) = _lawson_modes(
+            kind, law, (x, v, hv), (fa1, ka1, ga1), (za + 0.5 * dl * zr, za + dl * zr, zr), fp,
+            sp, (inc, sd, lv), (dl, em, fm, cf, gh, gf), (
+                xre * cs0 - xim * sn0, -xre * sn0 - xim * cs0,
+                xre * csh - xim * snh, -xre * snh - xim * csh,
+                xre * cs1 - xim * sn1, -xre * sn1 - xim * cs1,
+            ), work,
+        )  # fmt: skip
+        p_fv, _, _, p_fs, p_fsa, p_h = _simpson(
+            fd, (cs0, csh, cs1), (vs, v2, v3, v4), (fa1, f2, f3, f4), (sa1, s2, s3, s4),
+            (aa1, a2, a3, a4), (hv + ga1, h2 + g2, h3 + g3, h4 + g4),
+        )  # fmt: skip
+        p_dr, p_v2 = _mode_energy(fd, (cs0, csh, cs1), v, work, dmp)
+        out_fv += w * p_fv
+        out_dr += w * p_dr
+        out_v2 += w * p_v2
+        out_fs += w * p_fs
+        out_fsa += w * p_fsa
+        out_h += w * p_h
+        for j in range(nm):
+            x[j] = work[0, j]
+            v[j] = work[1, j]
+        xs, vs = xs_n, vs_n
+        hv, hg = hv_n, g4
+        ua += dl
+        za += dl * zr
+        sd = -side
+    return xs, vs, hv, hg, out_fv, out_dr, out_v2, out_fs, out_fsa, out_h
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _modes_impl(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    fp: ForceParams,
+    sp: SurfaceParams,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+    kind: int,
+    law: int,
+) -> int:
+    """The time loop of the multi-mode lever (Lawson RK4, as :func:`_run_impl` with
+    ``ifrk4``): ``state`` = [x_1..x_n, x_1'..x_n', h_v, h_g, in_contact] (in place),
+    ``modes`` rows (Ω_j, Q_j, κ_j = k_1/k_j), the drive f_d on the first mode; ``kind`` and
+    ``law`` literal constants of the specialised kernel that inlines it.  The columns as
+    :func:`_run_impl`: lock-in, mean and virial of the tip deflection Σ x_j, the drive input of
+    the first mode and the damping loss Σ_j (k_j/k_1)/(Ω_j Q_j) ∫x_j'² du."""
+    n_periods, n_skip, n_avg, n_steps = steps
+    nm = modes.shape[0]
+    two_n = 2 * n_steps
+    ctab = np.empty(two_n + 1)
+    stab = np.empty(two_n + 1)
+    for j in range(two_n + 1):
+        ctab[j] = math.cos(math.pi * j / n_steps)
+        stab[j] = math.sin(math.pi * j / n_steps)
+    ctab[two_n] = ctab[0]
+    stab[two_n] = stab[0]
+    du = 2.0 * math.pi / n_steps
+    hdu = 0.5 * du
+    a0 = fp.a0
+    dc = fp.dc
+    brk = fp.jkr_break
+    itau = sp.itau
+    om2 = np.empty(nm)
+    oq = np.empty(nm)
+    cf = np.empty(nm)
+    dmp = np.empty(nm)
+    x = np.empty(nm)
+    v = np.empty(nm)
+    for j in range(nm):
+        om, q, kr = modes[j, 0], modes[j, 1], modes[j, 2]
+        om2[j] = om * om
+        oq[j] = om / q
+        cf[j] = om * om * kr
+        dmp[j] = 1.0 / (kr * om * q)
+        x[j] = state[j]
+        v[j] = state[nm + j]
+    hv = state[2 * nm]
+    hg = state[2 * nm + 1]
+    inc = state.size > 2 * nm + 2 and state[2 * nm + 2] != 0.0
+    em = np.empty((nm, 4))
+    fm = np.empty((nm, 4))
+    _mode_propagators(om2, oq, du, em, fm)
+    gh = math.exp(-hdu * itau)
+    gf = math.exp(-du * itau)
+    om2fd = om2[0] * fd
+    dre = om2[0] - 1.0
+    den = dre * dre + oq[0] * oq[0]
+    xre = om2fd * dre / den
+    xim = -om2fd * oq[0] / den
+    osc = (om2, oq, cf, dmp, xre, xim, fd)
+    lw = (du, em, fm, cf, gh, gf)
+    xptab = np.empty(two_n + 1)
+    vptab = np.empty(two_n + 1)
+    for j in range(two_n + 1):
+        xptab[j] = xre * ctab[j] - xim * stab[j]
+        vptab[j] = -xre * stab[j] - xim * ctab[j]
+    work = np.empty((8, nm))
+    p_fv = p_dr = p_v2 = p_fs = p_fsa = p_h = 0.0
+    row = 0
+    s_zc = s_xc = s_xs = s_x = s_fv = s_fx = s_h = s_dr = s_v2 = s_fs = s_fsa = 0.0
+    n_res = n_con = 0
+    min_d = 1e300
+    peak = 0.0
+    max_h = -1e300
+    min_h = 1e300
+    n_acc = 0
+    for seg in range(zc_start.size):
+        zc0 = zc_start[seg]
+        for p in range(n_periods):
+            rec = p >= n_skip
+            if rec and (p - n_skip) % n_avg == 0:
+                s_zc = s_xc = s_xs = s_x = s_fv = s_fx = s_h = s_dr = s_v2 = s_fs = s_fsa = 0.0
+                n_res = n_con = 0
+                min_d = 1e300
+                peak = 0.0
+                max_h = -1e300
+                min_h = 1e300
+                n_acc = 0
+            for i in range(n_steps):
+                zc = zc0 + zc_rate * ((p * n_steps + i) * du)
+                zh = zc + zc_rate * hdu
+                z1 = zc + zc_rate * du
+                c0 = ctab[2 * i]
+                ch = ctab[2 * i + 1]
+                c1 = ctab[2 * i + 2]
+                xs = 0.0
+                vs = 0.0
+                for j in range(nm):
+                    xs += x[j]
+                    vs += v[j]
+                fts, d, k1h, fs, fsa, hg1 = _rhs(
+                    kind, law, xs, vs, hv, hg, zc, zc_rate, fp, sp, (inc, 0, 0)
+                )
+                if law == LAW_JKR:
+                    inc = d <= a0 or (inc and d <= brk)
+                (
+                    xs_new, vs_new, hv_new, v2, h2, fts2, fs2, fsa2, hg2,
+                    v3, h3, fts3, fs3, fsa3, hg3, v4, h4, fts4, fs4, fsa4, hg4, k4h,
+                ) = _lawson_modes(
+                    kind, law, (x, v, hv), (fts, k1h, hg1), (zh, z1, zc_rate), fp, sp,
+                    (inc, 0, 0), lw, (
+                        xptab[2 * i], vptab[2 * i], xptab[2 * i + 1], vptab[2 * i + 1],
+                        xptab[2 * i + 2], vptab[2 * i + 2],
+                    ), work,
+                )  # fmt: skip
+                d_end = z1 + xs_new if kind == _RIGID else z1 + xs_new - hv_new
+                can_split = kind != _SLS or sp.jg == 0.0
+                if law == LAW_JKR:
+                    lev = brk if inc else a0
+                    lv = 1 if inc else 0
+                    crossed = can_split and (d - lev) * (d_end - lev) < 0.0
+                else:
+                    lev = a0
+                    crossed = can_split and (d - a0) * (d_end - a0) < 0.0
+                    lv = 0
+                    if (
+                        law == LAW_RECT
+                        and can_split
+                        and not crossed
+                        and (d - dc) * (d_end - dc) < 0.0
+                    ):
+                        lev = dc
+                        crossed = True
+                        lv = 1
+                if rec and not crossed:
+                    p_fv, _, _, p_fs, p_fsa, p_h = _simpson(
+                        fd, (c0, ch, c1), (vs, v2, v3, v4), (fts, fts2, fts3, fts4),
+                        (fs, fs2, fs3, fs4), (fsa, fsa2, fsa3, fsa4),
+                        (hv + hg1, h2 + hg2, h3 + hg3, h4 + hg4),
+                    )  # fmt: skip
+                    p_dr, p_v2 = _mode_energy(fd, (c0, ch, c1), v, work, dmp)
+                if crossed:
+                    side = 1 if d > lev else -1
+                    th = _crossing(
+                        d - lev, d_end - lev, du * (vs + zc_rate - k1h),
+                        du * (vs_new + zc_rate - k4h),
+                    )  # fmt: skip
+                    (
+                        xs_new, vs_new, hv_new, hg4, p_fv, p_dr, p_v2, p_fs, p_fsa, p_h,
+                    ) = _split_step_modes(
+                        kind, law, (x, v, hv, hg), (fts, k1h, fs, fsa, hg1),
+                        (zc, zc_rate, i * du, du, th), (inc, side, lv), fp, sp, osc, work,
+                    )  # fmt: skip
+                else:
+                    for j in range(nm):
+                        x[j] = work[0, j]
+                        v[j] = work[1, j]
+                if rec:
+                    h = hv + hg1
+                    s_zc += zc
+                    s_xc += xs * c0
+                    s_xs += xs * stab[2 * i]
+                    s_x += xs
+                    s_fx += fts * xs
+                    if d <= dc:
+                        n_res += 1
+                    if d <= a0 or inc:
+                        n_con += 1
+                    if d < min_d:
+                        min_d = d
+                    if abs(fts) > abs(peak):
+                        peak = fts
+                    if h > max_h:
+                        max_h = h
+                    if h < min_h:
+                        min_h = h
+                    n_acc += 1
+                    s_fv += p_fv
+                    s_dr += p_dr
+                    s_v2 += p_v2
+                    s_fs += p_fs
+                    s_fsa += p_fsa
+                    s_h += p_h
+                if kind != _RIGID:
+                    hv = hv_new
+                hg = hg4
+            if rec and (p - n_skip + 1) % n_avg == 0:
+                n = float(n_acc)
+                cycles = n / n_steps
+                out[row, COL_ZC] = s_zc / n
+                out[row, COL_X] = 2.0 * s_xc / n
+                out[row, COL_Y] = 2.0 * s_xs / n
+                out[row, COL_MEAN_X] = s_x / n
+                out[row, COL_MIN_GAP] = min_d
+                out[row, COL_PEAK_FORCE] = peak
+                out[row, COL_E_TS] = -s_fv * du / cycles
+                out[row, COL_VIRIAL] = s_fx / n
+                out[row, COL_MEAN_H] = s_h / n
+                out[row, COL_E_DRIVE] = s_dr * du / cycles
+                out[row, COL_E_DAMP] = s_v2 * du / cycles
+                out[row, COL_MEAN_FS] = s_fs / n
+                out[row, COL_MEAN_FS_ATTR] = s_fsa / n
+                out[row, COL_RESIDENCE] = n_res / n
+                out[row, COL_CONTACT] = n_con / n
+                out[row, COL_U_END] = (p + 1) * 2.0 * math.pi
+                out[row, COL_H_END] = hv + hg
+                out[row, COL_MAX_H] = max_h
+                out[row, COL_MIN_H] = min_h
+                row += 1
+    for j in range(nm):
+        state[j] = x[j]
+        state[nm + j] = v[j]
+    state[2 * nm] = hv
+    state[2 * nm + 1] = hg
+    if state.size > 2 * nm + 2:
+        state[2 * nm + 2] = 1.0 if inc else 0.0
+    return row
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _bundle(
     state: np.ndarray,
@@ -789,6 +1226,29 @@ def _kernel_name(scheme: str, surface: str, law: str) -> str:
     return "_run_" + "_".join(s.replace("-", "_") for s in (scheme, surface, law))
 
 
+# the parameters of a generated multi-mode kernel
+_MODE_KERNEL_PARAMS = (
+    "state: np.ndarray",
+    "zc_start: np.ndarray",
+    "zc_rate: float",
+    "steps: _Ints4",
+    "force: tuple[float, ...]",
+    "surface: _Surf",
+    "modes: np.ndarray",
+    "fd: float",
+    "out: np.ndarray",
+)
+
+
+def _mode_kernel_name(surface: str, law: str) -> str:
+    return "_modes_" + "_".join(s.replace("-", "_") for s in (surface, law))
+
+
+def _mode_kernel_product() -> list[tuple[str, str]]:
+    """(surface name, law name) of every multi-mode kernel (the Lawson scheme only)."""
+    return list(product(SURFACE_KINDS, _law_names().values()))
+
+
 def _kernel_product() -> list[tuple[str, str, str]]:
     """(scheme, surface name, law name) of every kernel: SCHEMES × SURFACE_KINDS × laws."""
     return list(product(SCHEMES, SURFACE_KINDS, _law_names().values()))
@@ -806,6 +1266,16 @@ def kernel_source() -> str:
             "    a = _bundle(state, zc_start, zc_rate, steps, force, surface, drive, out)\n"
             f"    return _run_impl(a, {SURFACE_KINDS[surface]}, {FORCE_LAWS[law]}, "
             f"{scheme == 'ifrk4'})\n"
+        )
+    for surface, law in _mode_kernel_product():
+        blocks.append(
+            '@numba.njit(cache=True, error_model="numpy")\n'
+            f"def {_mode_kernel_name(surface, law)}(\n"
+            + "".join(f"    {arg},\n" for arg in _MODE_KERNEL_PARAMS)
+            + ") -> int:\n"
+            "    fp, sp = ForceParams(*force), SurfaceParams(*surface)\n"
+            "    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, "
+            f"{SURFACE_KINDS[surface]}, {FORCE_LAWS[law]})\n"
         )
     return "\n\n".join(blocks)
 
@@ -1081,12 +1551,163 @@ def _run_rk4_sls_jkr(
     return _run_impl(a, 2, 2, False)
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _modes_rigid_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 0, 0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_rigid_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 0, 1)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_rigid_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 0, 2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_kelvin_voigt_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 1, 0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_kelvin_voigt_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 1, 1)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_kelvin_voigt_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 1, 2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_sls_vdw_dmt(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 2, 0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_sls_rectangular(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 2, 1)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modes_sls_jkr(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    steps: _Ints4,
+    force: tuple[float, ...],
+    surface: _Surf,
+    modes: np.ndarray,
+    fd: float,
+    out: np.ndarray,
+) -> int:
+    fp, sp = ForceParams(*force), SurfaceParams(*surface)
+    return _modes_impl(state, zc_start, zc_rate, steps, fp, sp, modes, fd, out, 2, 2)
+
+
 # --- end of generated kernels ---
 
 # the specialised kernels by (scheme, surface code, compiled law code)
 _KERNELS = {
     (scheme, SURFACE_KINDS[surface], FORCE_LAWS[law]): globals()[_kernel_name(scheme, surface, law)]
     for scheme, surface, law in _kernel_product()
+}
+
+
+# the multi-mode kernels by (surface code, compiled law code)
+_MODE_KERNELS = {
+    (SURFACE_KINDS[surface], FORCE_LAWS[law]): globals()[_mode_kernel_name(surface, law)]
+    for surface, law in _mode_kernel_product()
 }
 
 
@@ -1110,9 +1731,16 @@ def run_segments(
     fd: float,
     out: np.ndarray,
     scheme: str = DEFAULT_SCHEME,
+    modes: np.ndarray | None = None,
 ) -> int:
     """Integrate segment after segment, carrying ``state`` = [x, x', h_v, h_g, in_contact]
     (in place; a state of four entries starts out of contact and does not carry it).
+
+    ``modes`` (rows Ω_j = ω_j/ω, Q_j, κ_j = k_1/k_j of 2 to 3 flexural eigenmodes, the first
+    mode first, as :meth:`~tapgrowth.dynamics.system.TappingSystem.kernel_args` builds them)
+    makes the lever a sum of modes, integrated by the multi-mode kernels (Lawson scheme only;
+    ``om`` and ``q`` are then the first row's); the state is then
+    [x_1..x_n, x_1'..x_n', h_v, h_g, in_contact].  None (or one row): the point-mass kernels.
 
     Segment k starts at rest-position distance ``zc_start[k]`` and moves at ``zc_rate`` (per
     unit of u); it runs ``n_periods`` drive periods of ``n_steps`` steps, skips the first
@@ -1140,6 +1768,12 @@ def run_segments(
             f"law = {law!r}: must be one of the compiled law codes {sorted(_law_names())}"
         ) from None
     t = float(tau)
+    if modes is not None and len(modes) > 1:
+        return _dispatch_modes(
+            state, zc_start, zc_rate, (n_periods, n_skip, n_avg, n_steps), law, c, kind,
+            (t, 1.0 / t if t > 0.0 else 0.0, float(jj), float(jg), bool(attract_only)), fd,
+            out, scheme, modes,
+        )  # fmt: skip
     return int(
         kernel(
             state,
@@ -1149,6 +1783,52 @@ def run_segments(
             tuple([float(v) for v in c]),
             (t, 1.0 / t if t > 0.0 else 0.0, float(jj), float(jg), bool(attract_only)),
             (float(om), float(q), float(fd)),
+            out,
+        )
+    )
+
+
+def _dispatch_modes(
+    state: np.ndarray,
+    zc_start: np.ndarray,
+    zc_rate: float,
+    counts: tuple[int, int, int, int],
+    law: int,
+    c: ForceParams,
+    kind: int,
+    surface: tuple[float, float, float, float, bool],
+    fd: float,
+    out: np.ndarray,
+    scheme: str,
+    modes: np.ndarray,
+) -> int:
+    """:func:`run_segments` on the multi-mode kernels (checked arguments)."""
+    m = np.ascontiguousarray(modes, dtype=float)
+    nm = m.shape[0] if m.ndim == 2 else 0
+    if m.ndim != 2 or m.shape[1] != 3 or not 2 <= nm <= 3:
+        raise ParameterError(
+            f"modes: shape {m.shape}, needs (n, 3) rows (Ω_j, Q_j, k_1/k_j) of 2 to 3 modes"
+        )
+    if scheme != "ifrk4":
+        raise ParameterError(
+            f"scheme = {scheme!r}: {nm} eigenmodes are integrated by the Lawson scheme only "
+            "(allowed: 'ifrk4')"
+        )
+    if state.size not in (2 * nm + 2, 2 * nm + 3):
+        raise ParameterError(
+            f"state: {state.size} values, needs {2 * nm + 3} for {nm} modes "
+            "[x_1..x_n, x_1'..x_n', h_v, h_g, in_contact] (TappingSystem.free_state)"
+        )
+    return int(
+        _MODE_KERNELS[(int(kind), int(law))](
+            state,
+            zc_start,
+            float(zc_rate),
+            tuple(int(v) for v in counts),
+            tuple([float(v) for v in c]),
+            surface,
+            m,
+            float(fd),
             out,
         )
     )

@@ -112,6 +112,7 @@ def _kernel(
     state: NDArray[np.float64],
     arms: NDArray[np.float64],
     zc_start: NDArray[np.float64],
+    zc_rate: float,
     steps: tuple[int, int, int, int],
     modes: NDArray[np.float64],
     prop: NDArray[np.float64],
@@ -125,7 +126,9 @@ def _kernel(
     out: NDArray[np.float64],
 ) -> int:
     """The loop.  ``state`` = [x_1..x_n, v_1..v_n, in_contact, x_b] (in place), ``arms`` the
-    arm states (x_i out of contact, p_i in contact; in place), ``modes`` rows (Ω, Q, k_1/k_j),
+    arm states (x_i out of contact, p_i in contact; in place), segment k starting at
+    zc = ``zc_start[k]`` and moving at ``zc_rate`` per unit of u (the rest position is moved
+    at the step ends, the tip position z = zc + Σ x_j), ``modes`` rows (Ω, Q, k_1/k_j),
     ``prop`` rows (e^{A_j Δ} row-major, Re C_j, Im C_j) of :func:`mode_propagators`,
     ``surf`` = (c_e, f_a, â0): c_e = 16√R G_e A_f^{1/2}/(3k_1), f_a = HR/(6a0² k_1 A_f),
     â0 = a0/A_f; ``gc`` = 16√R G_i A_f^{1/2}/(3k_1), ``wt`` = G_i/(G_e + Σ G), ``ea``, ``ba``,
@@ -159,7 +162,8 @@ def _kernel(
     stab = np.sin(np.arange(n_steps + 1) * du)
     row = 0
     for seg in range(zc_start.size):
-        zc = zc_start[seg]
+        zc0 = zc_start[seg]
+        zc = zc0
         z = zc
         for j in range(nm):
             z += x[j]
@@ -173,7 +177,7 @@ def _kernel(
         else:
             gap = z - xb
             f = -fa * a0 * a0 / ((gap + a0) * (gap + a0))
-        s_x = s_xc = s_xs = s_fz = s_h = s_fv = s_dr = s_dm = 0.0
+        s_x = s_xc = s_xs = s_fz = s_h = s_fv = s_dr = s_dm = s_dz = 0.0
         n_con = 0
         min_d = 1e300
         peak = 0.0
@@ -184,7 +188,7 @@ def _kernel(
         for p in range(n_periods):
             rec = p >= n_skip
             if rec and (p - n_skip) % n_avg == 0:
-                s_x = s_xc = s_xs = s_fz = s_h = s_fv = s_dr = s_dm = 0.0
+                s_x = s_xc = s_xs = s_fz = s_h = s_fv = s_dr = s_dm = s_dz = 0.0
                 n_con = 0
                 min_d = 1e300
                 peak = 0.0
@@ -199,6 +203,7 @@ def _kernel(
                 f0 = f
                 v10 = v[0]
                 if rec:
+                    s_dz += zc - zc0
                     s_x += z0 - zc
                     s_xc += (z0 - zc) * c0
                     s_xs += (z0 - zc) * stab[st]
@@ -225,6 +230,7 @@ def _kernel(
                 # oscillator propagated exactly around its periodic particular solution
                 s0 = stab[st]
                 s1 = stab[st + 1]
+                zc = zc0 + zc_rate * ((p * n_steps + st + 1) * du)
                 z = zc
                 for j in range(nm):
                     vk = v[j] + hdu * om[j] * om[j] * kr[j] * f0
@@ -295,7 +301,7 @@ def _kernel(
             if rec and (p - n_skip + 1) % n_avg == 0:
                 n = float(n_acc)
                 cycles = n / n_steps
-                out[row, ig.COL_ZC] = zc
+                out[row, ig.COL_ZC] = zc0 + s_dz / n
                 out[row, ig.COL_X] = 2.0 * s_xc / n
                 out[row, ig.COL_Y] = 2.0 * s_xs / n
                 out[row, ig.COL_MEAN_X] = s_x / n
@@ -339,8 +345,10 @@ def run_maxwell(
     wt: NDArray[np.float64],
     tau_hat: NDArray[np.float64],
     out: NDArray[np.float64],
+    zc_rate: float = 0.0,
 ) -> int:
-    """Integrate segment after segment (each at a fixed zc/A_f of ``zc_start``), carrying
+    """Integrate segment after segment (each starting at zc/A_f of ``zc_start`` and moving at
+    ``zc_rate`` per unit of u = ωt: 0 for the stepwise protocol, v/(ωA_f) for a ramp), carrying
     ``state`` and ``arms`` in place; ``n_periods`` periods of ``n_steps`` steps per segment,
     the first ``n_skip`` skipped, the others recorded in blocks of ``n_avg`` (one row of
     ``out`` each, :data:`N_OUT_MAXWELL` columns: those of the other kernels and
@@ -367,6 +375,7 @@ def run_maxwell(
             state,
             arms,
             np.ascontiguousarray(zc_start, dtype=float),
+            float(zc_rate),
             (int(n_periods), int(n_skip), int(n_avg), int(n_steps)),
             modes,
             prop,

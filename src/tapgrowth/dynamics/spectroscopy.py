@@ -197,12 +197,10 @@ def ramp(
     row per drive cycle (boxcar lock-in over that cycle).
 
     ``state`` (scaled) defaults to the free steady oscillation with a flat surface at t = 0 —
-    the paper's start of the retraction (Sec. III.C: the growth starts at t = 0).
+    the paper's start of the retraction (Sec. III.C: the growth starts at t = 0).  Every
+    surface: over the generalized-Maxwell one the arms start relaxed (an undeformed
+    surface) and ``state`` is in :meth:`TappingSystem.free_state`'s layout for it.
     """
-    if system.surface.kind == MAXWELL:
-        raise ParameterError(
-            f"ramp: not available over the {MAXWELL!r} surface (stepwise approach_retract only)"
-        )
     c = system.cantilever
     w = c.angular_drive
     n_cyc = round(duration / c.period) if np.isfinite(duration) else 0
@@ -213,20 +211,17 @@ def ramp(
     if n_cyc > 50_000_000:
         raise ParameterError(f"duration = {duration!r} s is out of range: more than 5e7 cycles")
     st = system.free_state() if state is None else np.array(state, dtype=float)
-    args = system.kernel_args()
-    out = np.empty((n_cyc, N_OUT))
     rate = velocity / (w * system.free_amplitude)
-    run_segments(
-        st,
-        np.array([zc_start / system.free_amplitude]),
-        rate,
-        n_cyc,
-        0,
-        1,
-        int(system.numerics.steps_per_period),
-        out=out,
-        **args,
-    )
+    zs = np.array([zc_start / system.free_amplitude])
+    n_steps = int(system.numerics.steps_per_period)
+    if system.surface.kind == MAXWELL:  # its own kernel; the arms start relaxed
+        margs = system.maxwell_args()
+        out = np.empty((n_cyc, N_OUT_MAXWELL))
+        arms = np.zeros(margs["gc"].size)
+        run_maxwell(st, arms, zs, n_cyc, 0, 1, n_steps, out=out, zc_rate=rate, **margs)
+    else:
+        out = np.empty((n_cyc, N_OUT))
+        run_segments(st, zs, rate, n_cyc, 0, 1, n_steps, out=out, **system.kernel_args())
     ch = _channels(system, out)
     time = out[:, ig.COL_U_END] / w
     return RampResult(

@@ -61,7 +61,8 @@ class TappingSystem:
     higher_modes: tuple[tuple[float, float, float], ...] = field(default=())
     """The flexural eigenmodes beyond the first, each (frequency [Hz], stiffness [N/m],
     quality factor), in order; the first mode is ``cantilever`` (its resonance frequency,
-    spring constant and quality factor).  Only the generalized-Maxwell surface takes them."""
+    spring constant and quality factor).  Every surface takes them; over the point-mass
+    surfaces (rigid, Kelvin-Voigt, SLS) only with the Lawson scheme (``ifrk4``)."""
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -76,13 +77,13 @@ class TappingSystem:
                 raise ParameterError(
                     f"mode {i} = {m!r}: must be (frequency Hz, stiffness N/m, quality), all > 0"
                 )
-        if modes and self.surface.kind != MAXWELL:
+        if modes and self.surface.kind != MAXWELL and self.numerics.scheme != "ifrk4":
             raise ParameterError(
-                f"modes: {len(modes) + 1} eigenmodes are simulated only over the "
-                f"{MAXWELL!r} surface (kind = {self.surface.kind!r} takes one mode)"
+                f"scheme = {self.numerics.scheme!r}: {len(modes) + 1} eigenmodes are "
+                "integrated by the Lawson scheme only (allowed: 'ifrk4')"
             )
         dt_hat = 2 * math.pi / self.numerics.steps_per_period
-        if self.surface.kind == MAXWELL:
+        if self.surface.kind == MAXWELL or modes:
             om_max = (
                 max([self.cantilever.resonance_frequency] + [m[0] for m in modes])
                 / self.cantilever.drive_frequency
@@ -94,6 +95,7 @@ class TappingSystem:
                     f"the highest mode ({om_max:.4g} × the drive frequency): allowed "
                     f"[{need}, 1e6] (one step at most 1/(2π) of that mode's period)"
                 )
+        if self.surface.kind == MAXWELL:
             return
         tau_hat = self.cantilever.angular_drive * self.surface.relaxation_time
         if self.surface.kind != "rigid" and tau_hat < 2.0 * dt_hat:
@@ -203,6 +205,12 @@ class TappingSystem:
         w = c.angular_drive
         s = self.surface
         k = c.spring_constant
+        extra: dict[str, Any] = {}
+        if self.higher_modes:  # rows (Ω_j, Q_j, k_1/k_j), the first mode first
+            f = c.drive_frequency
+            rows = [(c.resonance_frequency / f, c.quality_factor, 1.0)]
+            rows += [(fr / f, q, k / km) for fr, km, q in self.higher_modes]
+            extra["modes"] = np.array(rows, dtype=float)
         return {
             "law": force_law_code(self.contact.force_law),
             "c": force_coefficients(
@@ -217,6 +225,7 @@ class TappingSystem:
             "q": c.quality_factor,
             "fd": self.drive_force / self.force_scale,
             "scheme": self.numerics.scheme,
+            **extra,
         }
 
     @property
@@ -253,20 +262,21 @@ class TappingSystem:
 
     def rest_state(self) -> NDArray[np.float64]:
         """The scaled state at rest over an undeformed surface: [x, x', h_v, h_g, in_contact]
-        for the point-mass kernels, [x_1..x_n, v_1..v_n, in_contact, x_b] for the
-        generalized-Maxwell one."""
+        for the point-mass kernels ([x_1..x_n, x_1'..x_n', h_v, h_g, in_contact] with n > 1
+        modes), [x_1..x_n, v_1..v_n, in_contact, x_b] for the generalized-Maxwell one."""
         if self.surface.kind == MAXWELL:
             return np.zeros(2 * self.n_modes + 2)
-        return np.zeros(5)
+        return np.zeros(2 * self.n_modes + 3)
 
     def free_state(self, amplitude: float | None = None) -> NDArray[np.float64]:
-        """Scaled state [x, x', h_v, h_g, in_contact] at u = 0 of the free steady oscillation
-        x = a cos(u − φ) (a = 1, i.e. A_f, by default), out of contact (``in_contact`` = 0:
-        the JKR neck state carried by the integrator)."""
+        """Scaled state (:meth:`rest_state`'s layout) at u = 0 of the free steady oscillation
+        x = a cos(u − φ) of the first mode (a = 1, i.e. A_f, by default; the higher modes, not
+        driven, at rest), out of contact (``in_contact`` = 0: the JKR neck state carried by
+        the integrator)."""
         a = 1.0 if amplitude is None else amplitude / self.free_amplitude
         phi = math.radians(self.free_phase_deg)
         x, v = a * math.cos(-phi), -a * math.sin(-phi)
-        if self.surface.kind == MAXWELL:  # the higher modes are not driven: at rest
+        if self.surface.kind == MAXWELL or self.higher_modes:
             st = self.rest_state()
             st[0], st[self.n_modes] = x, v
             return st

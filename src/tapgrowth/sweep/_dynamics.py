@@ -12,7 +12,15 @@ parameter here with no edit.
 
 Options: ``surface`` (the surface ``kind``; default ``rigid``), ``force_law``,
 ``sample_force``, ``scheme`` (their choices are those of the fields), ``retrace`` (default
-true).
+true), ``from_rest`` (default false: every point from rest over an undeformed surface, the
+protocol of the published generalized-Maxwell tables); the Prony series of the
+generalized-Maxwell surface, ``prony`` (a two-column file τ_i [s], G_i [Pa], as
+``--prony``; a relative path is taken from the working directory) or ``prony_times`` and
+``prony_moduli`` (comma-separated lists, units allowed: ``"1us,30us"``, ``"3e8,2e7"``);
+and the eigenmodes ``mode_frequency``, ``mode_stiffness``, ``mode_quality`` (comma-separated
+lists of one length, 1 to 3 modes, the first mode first, as the CLI's options).  The
+equilibrium modulus G_e, ``free_amplitude`` and every other numeric field stay grid
+parameters.
 """
 
 from __future__ import annotations
@@ -36,7 +44,16 @@ _CHOICE_OPTIONS = {
     "sample_force": "sample_force",
     "scheme": "scheme",
 }
-_OPTIONS = (*_CHOICE_OPTIONS, "retrace")
+# list options (comma-separated strings) -> the SI unit of their items
+_LIST_OPTIONS = {
+    "prony_times": "s",
+    "prony_moduli": "Pa",
+    "mode_frequency": "Hz",
+    "mode_stiffness": "N/m",
+    "mode_quality": "",
+}
+_BOOL_OPTIONS = ("retrace", "from_rest")
+_OPTIONS = (*_CHOICE_OPTIONS, *_BOOL_OPTIONS, "prony", *_LIST_OPTIONS)
 
 
 def _choice_fields() -> dict[str, Any]:
@@ -71,15 +88,79 @@ def check_options(options: Mapping[str, Any]) -> None:
     choices: dict[str, tuple[Any, ...]] = {
         opt: tuple(f.metadata["choices"]) for opt, f in _choice_fields().items()
     }
-    choices["retrace"] = (True, False)
+    for key in _BOOL_OPTIONS:
+        choices[key] = (True, False)
     for key, value in options.items():
+        if key in _LIST_OPTIONS or key == "prony":
+            continue
         if key not in choices:
             raise ConfigError(
                 f"options.{key}: model 'dynamics' takes no option {key!r}; "
                 f"it takes {list(_OPTIONS)}"
             )
-        if value not in choices[key] or (key == "retrace" and not isinstance(value, bool)):
+        if value not in choices[key] or (key in _BOOL_OPTIONS and not isinstance(value, bool)):
             raise ConfigError(f"options.{key} = {value!r}: must be one of {list(choices[key])}")
+    if "prony" in options and ("prony_times" in options or "prony_moduli" in options):
+        raise ConfigError("options.prony: give a file or prony_times/prony_moduli, not both")
+    if ("prony_times" in options) != ("prony_moduli" in options):
+        raise ConfigError("options.prony_times, options.prony_moduli: give both or neither")
+    _model_lists(options)  # the lists and the file parse, with their units
+    if options.get("surface") == "generalized-maxwell" and not (
+        "prony" in options or "prony_times" in options
+    ):
+        raise ConfigError(
+            "options.surface = 'generalized-maxwell': needs options.prony (a file) or "
+            "options.prony_times and options.prony_moduli"
+        )
+    mode_keys = [k for k in ("mode_frequency", "mode_stiffness", "mode_quality") if k in options]
+    if mode_keys and len(mode_keys) != 3:
+        raise ConfigError(
+            "options.mode_frequency, options.mode_stiffness, options.mode_quality: give all "
+            "three lists or none"
+        )
+
+
+def _parse_list(key: str, value: Any) -> tuple[float, ...]:
+    """A comma-separated list option (``"45kHz,280kHz"``; a bare number is SI) in the SI unit
+    of :data:`_LIST_OPTIONS`."""
+    from tapgrowth.sweep.models import ConfigError
+    from tapgrowth.units import UnitError, parse_quantity
+
+    if isinstance(value, bool) or not isinstance(value, str | int | float):
+        raise ConfigError(f"options.{key} = {value!r}: must be a comma-separated string")
+    items = [v.strip() for v in str(value).split(",") if v.strip()]
+    if not items:
+        raise ConfigError(f"options.{key} = {value!r}: an empty list")
+    try:
+        return tuple(parse_quantity(v, _LIST_OPTIONS[key], name=f"options.{key}") for v in items)
+    except UnitError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+@functools.lru_cache(maxsize=8)
+def _prony_file(path: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(τ_i, G_i) of a Prony file (read once per process)."""
+    from tapgrowth.materials import read_prony_file
+
+    spectrum = read_prony_file(path)
+    return tuple(float(t) for t in spectrum.times), tuple(float(g) for g in spectrum.moduli)
+
+
+def _model_lists(options: Mapping[str, Any]) -> dict[str, tuple[float, ...]]:
+    """The flat inputs of :meth:`TappingSystem.from_flat` that the list options and the
+    Prony file give: ``prony_times``, ``prony_moduli`` and the mode lists."""
+    from tapgrowth.errors import DataError
+    from tapgrowth.sweep.models import ConfigError
+
+    out = {k: _parse_list(k, options[k]) for k in _LIST_OPTIONS if k in options}
+    if "prony" in options:
+        if not isinstance(options["prony"], str):
+            raise ConfigError(f"options.prony = {options['prony']!r}: must be a file name")
+        try:
+            out["prony_times"], out["prony_moduli"] = _prony_file(options["prony"])
+        except (DataError, OSError) as exc:
+            raise ConfigError(f"options.prony: {exc}") from None
+    return out
 
 
 def check_fixed(params: Mapping[str, float]) -> None:
@@ -101,12 +182,18 @@ def build_system(params: Mapping[str, float], options: Mapping[str, Any]) -> Any
     (:meth:`~tapgrowth.dynamics.TappingSystem.from_flat`; the surface is rigid by default)."""
     from tapgrowth.dynamics.system import TappingSystem
 
-    p = {k: v for k, v in params.items() if k not in ("zc_start", "zc_stop", "zc_step")}
+    p: dict[str, Any] = {
+        k: v for k, v in params.items() if k not in ("zc_start", "zc_stop", "zc_step")
+    }
     p["kind"] = options.get("surface", "rigid")
     for opt, name in _CHOICE_OPTIONS.items():
         if opt in options and opt != "surface":
             p[name] = options[opt]
-    return TappingSystem.from_flat(**p)
+    lists = _model_lists(options)
+    if p["kind"] != "generalized-maxwell":  # the arms belong to that surface only
+        lists.pop("prony_times", None)
+        lists.pop("prony_moduli", None)
+    return TappingSystem.from_flat(**p, **lists)
 
 
 def summarize_curve(result: Any, free_amplitude: float, zc_step: float) -> dict[str, float]:
@@ -154,5 +241,12 @@ def run_point(params: Mapping[str, float], options: Mapping[str, Any]) -> dict[s
     system = build_system(params, options)
     af = system.free_amplitude
     start, stop, step = _distances(params).resolve(af)
-    result = approach_retract(system, start, stop, step, bool(options.get("retrace", True)))
+    result = approach_retract(
+        system,
+        start,
+        stop,
+        step,
+        bool(options.get("retrace", True)),
+        from_rest=bool(options.get("from_rest", False)),
+    )
     return summarize_curve(result, af, step)
