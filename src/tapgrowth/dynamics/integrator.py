@@ -53,7 +53,11 @@ between the ``generated kernels`` markers is written by :func:`kernel_source` fr
 registries (``python -c "from tapgrowth.dynamics.integrator import kernel_source;
 print(kernel_source())"`` prints it), and
 tests/dynamics/test_dyn_kernels.py checks that it is up to date and that :data:`_KERNELS` covers
-the product exactly.  numba's IR-level ``inline="always"`` is used only for the loop, the force
+the product exactly.  The kernels take plain tuples and build the named bundles inside the
+compiled code (numba's dispatcher types a plain tuple in C in about a microsecond, a nested
+named tuple in Python in about fifteen, on every call).  A second family from the same
+generator, :data:`_MODE_KERNELS` (surface × law, Lawson scheme only), integrates a lever of 2
+to 3 flexural eigenmodes (:func:`_modes_impl`); the one-mode kernels are not touched by it.  numba's IR-level ``inline="always"`` is used only for the loop, the force
 law and the Lawson stage (inlining the right-hand side and the Newton solve as well made each
 kernel take 45-60 s to compile for no gain at run time).
 """
