@@ -57,8 +57,9 @@ the product exactly.  The kernels take plain tuples and build the named bundles 
 compiled code (numba's dispatcher types a plain tuple in C in about a microsecond, a nested
 named tuple in Python in about fifteen, on every call).  A second family from the same
 generator, :data:`_MODE_KERNELS` (surface × law, Lawson scheme only), integrates a lever of 2
-to 3 flexural eigenmodes (:func:`_modes_impl`); the one-mode kernels are not touched by it.  numba's IR-level ``inline="always"`` is used only for the loop, the force
-law and the Lawson stage (inlining the right-hand side and the Newton solve as well made each
+to 3 flexural eigenmodes (:func:`_modes_impl`); the one-mode kernels are not touched by it.
+numba's IR-level ``inline="always"`` is used only for the loop, the force law and the Lawson
+stage (inlining the right-hand side and the Newton solve as well made each
 kernel take 45-60 s to compile for no gain at run time).
 """
 
