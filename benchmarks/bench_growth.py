@@ -8,6 +8,8 @@ Prints:
 * the cycle map in cycles per second (each reading), target >= 2e7 on one core;
 * the map for a creep spectrum of 1, 3 and 5 elements (plus a glassy part), per cycle
   against the Kelvin-Voigt map;
+* the continuous model for the same spectra (1, 2, 3, 5 elements, with and without a glassy
+  part), per cycle against the Kelvin-Voigt continuous model in the same run;
 * the continuous model over a 1 s retraction (292 570 cycles), target < 50 ms once compiled,
   against scipy's solve_ivp (LSODA and RK45 at rtol 1e-8, same equation, same samples) with
   the accuracy of each against Radau at rtol 1e-11;
@@ -109,6 +111,25 @@ def main() -> None:
         print(
             f"{f'  {m} element(s) + glassy':42s} {dt * 1e3:8.2f}ms {n / dt:12.3e} {dt / kv_dt:6.2f}"
         )
+    print()
+    # the continuous model for the same spectra, against the Kelvin-Voigt continuous model in
+    # the same run: the per-cycle cost for 1 to 5 elements
+    print(f"{'kv adaptive, creep spectrum':42s} {'median':>10s} {'cycles/s':>12s} {'/KV':>6s}")
+    kv_dt = median_time(lambda: simulate(one_second, "kv", on_collapse="saturate"), r)
+    print(f"{'  Kelvin-Voigt (Eq. 9)':42s} {kv_dt * 1e3:8.2f}ms {n / kv_dt:12.3e} {1.0:6.2f}")
+    for m in (1, 2, 3, 5):
+        for glassy in (0.0, 0.2):
+            spec = CreepSpectrum(
+                tuple([1.0] * m), tuple(10.0 ** np.arange(m, dtype=float)), glassy
+            )
+            pol = SpectrumPolymer(
+                **{f.name: getattr(one_second.polymer, f.name) for f in dataclasses.fields(Polymer)},
+                spectrum=spec,
+            )
+            pp = dataclasses.replace(one_second, polymer=pol)
+            dt = median_time(lambda pp=pp: simulate(pp, "kv", on_collapse="saturate"), r)
+            label = f"  {m} element(s)" + (" + glassy" if glassy else "")
+            print(f"{label:42s} {dt * 1e3:8.2f}ms {n / dt:12.3e} {dt / kv_dt:6.2f}")
     print()
     if args.quick:
         for cont in ("physical", "printed"):

@@ -108,7 +108,7 @@ def test_spectrum_is_not_a_flat_parameter_and_replace_keeps_it() -> None:
     assert q.polymer.j0_fext == 5e-9
 
 
-@pytest.mark.parametrize("model", ["kv", "linear"])
+@pytest.mark.parametrize("model", ["linear"])
 def test_other_models_refuse_a_spectrum(model: str) -> None:
     p = _with(P0, CreepSpectrum.kelvin_voigt(1.0, 1.0))
     with pytest.raises(ParameterError, match="map"):

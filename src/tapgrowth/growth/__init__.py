@@ -19,7 +19,7 @@ from typing import Any, Literal
 import numpy as np
 
 from tapgrowth.errors import ParameterError
-from tapgrowth.growth.continuous import run_continuous
+from tapgrowth.growth.continuous import run_continuous, run_continuous_spectrum
 from tapgrowth.growth.cyclemap import READINGS, run_map, run_map_spectrum
 from tapgrowth.growth.linear import (
     a9_height,
@@ -346,27 +346,41 @@ def simulate_continuous(
     fixed steps of T/n.  ``derjaguin``: as in :func:`simulate_map`.
     """
     _checked("kv", locals())
-    if getattr(params.polymer, "spectrum", None) is not None:
-        raise ParameterError(
-            "a polymer with a creep spectrum runs in the map (model='map') only; the "
-            "continuous ('kv') model takes the Kelvin-Voigt polymer (spectrum=None)"
-        )
     saturate = on_collapse == "saturate"
     c = _common(params, static_force, continuation, derjaguin, stiffness)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
-    n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
-        n_max,
-        int(steps_per_cycle),
-        T,
-        params.polymer.relaxation_time,
-        params.experiment.piezo_velocity,
-        c["sp"],
-        c["static_mode"],
-        c["continuation"],
-        stop,
-        saturate,
-    )
+    pol = params.polymer
+    if getattr(pol, "spectrum", None) is None:
+        n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
+            n_max,
+            int(steps_per_cycle),
+            T,
+            pol.relaxation_time,
+            params.experiment.piezo_velocity,
+            c["sp"],
+            c["static_mode"],
+            c["continuation"],
+            stop,
+            saturate,
+        )
+        rate0 = _initial_rate(params, c)
+    else:
+        w, lam, wg = pol.creep_elements()
+        n, t, h, z, amp, phi, tc, _n_steps, rate0 = run_continuous_spectrum(
+            n_max,
+            int(steps_per_cycle),
+            T,
+            np.asarray(w, dtype=np.float64),
+            np.asarray(lam, dtype=np.float64),
+            float(wg),
+            params.experiment.piezo_velocity,
+            c["sp"],
+            c["static_mode"],
+            c["continuation"],
+            stop,
+            saturate,
+        )
     sl = slice(0, n + 1)
     kc = math.floor(tc / T) + 1 if tc >= 0 else -1
     opts = {
@@ -386,7 +400,7 @@ def simulate_continuous(
         z[sl],
         amp[sl],
         phi[sl],
-        _initial_rate(params, c),
+        float(rate0),
         tc if tc >= 0 else math.nan,
         kc,
     )
