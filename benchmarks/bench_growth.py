@@ -119,11 +119,11 @@ def main() -> None:
     print(f"{'  Kelvin-Voigt (Eq. 9)':42s} {kv_dt * 1e3:8.2f}ms {n / kv_dt:12.3e} {1.0:6.2f}")
     for m in (1, 2, 3, 5):
         for glassy in (0.0, 0.2):
-            spec = CreepSpectrum(
-                tuple([1.0] * m), tuple(10.0 ** np.arange(m, dtype=float)), glassy
-            )
+            spec = CreepSpectrum(tuple([1.0] * m), tuple(10.0 ** np.arange(m, dtype=float)), glassy)
             pol = SpectrumPolymer(
-                **{f.name: getattr(one_second.polymer, f.name) for f in dataclasses.fields(Polymer)},
+                **{
+                    f.name: getattr(one_second.polymer, f.name) for f in dataclasses.fields(Polymer)
+                },
                 spectrum=spec,
             )
             pp = dataclasses.replace(one_second, polymer=pol)

@@ -48,6 +48,7 @@ __all__ = [
     "CreepSpectrum",
     "RelaxationSpectrum",
     "read_prony_file",
+    "roots_between_poles",
 ]
 
 _BRACKET = 1e-13  # offset of a root bracket from a pole, relative to the gap in ln x
@@ -101,7 +102,7 @@ def _root_in_gap(
     return lo * math.exp(brentq(g, a, b, xtol=1e-300, rtol=_RTOL, maxiter=500))
 
 
-def _roots_between_poles(
+def roots_between_poles(
     f: Callable[[float], float], poles: NDArray[np.float64], last_open: bool
 ) -> NDArray[np.float64]:
     """Roots in x of the monotone-between-poles function ``f`` (a callable of x > 0), one in
@@ -220,7 +221,7 @@ class RelaxationSpectrum:
         def q(lam: float) -> float:  # Q(−1/λ) = G_e − Σ G_i τ_i/(λ − τ_i)
             return float(ge - np.sum(gt / (lam - tau)))
 
-        lam = _roots_between_poles(q, tau, last_open=ge > 0)
+        lam = roots_between_poles(q, tau, last_open=ge > 0)
         dq = np.array([np.sum(gt / (x - tau) ** 2) for x in lam])
         jj = 1.0 / (lam * dq)
         fluidity = 0.0 if ge > 0 else 1.0 / math.fsum(gt)
@@ -371,7 +372,7 @@ class CreepSpectrum:
             lo *= 0.5
         # x -> lam0 lo / x puts the pole at the lower end of the gap (relative precision there)
         first = lam0 * lo / _root_in_gap(lambda x: p(lam0 * lo / x), lo, lam0, hi_is_pole=False)
-        rest = _roots_between_poles(p, lam, last_open=phi > 0)
+        rest = roots_between_poles(p, lam, last_open=phi > 0)
         tau = np.concatenate([[first], rest])
         dp = np.array([np.sum(j * lam / (x - lam) ** 2) + phi for x in tau])
         g = 1.0 / (tau * dp)

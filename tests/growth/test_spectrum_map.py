@@ -108,8 +108,9 @@ def test_spectrum_is_not_a_flat_parameter_and_replace_keeps_it() -> None:
     assert q.polymer.j0_fext == 5e-9
 
 
-@pytest.mark.parametrize("model", ["linear"])
-def test_other_models_refuse_a_spectrum(model: str) -> None:
-    p = _with(P0, CreepSpectrum.kelvin_voigt(1.0, 1.0))
-    with pytest.raises(ParameterError, match="map"):
-        simulate(p, model)
+@pytest.mark.parametrize("model", ["map", "kv", "linear"])
+def test_every_model_takes_a_spectrum(model: str) -> None:
+    """(The kv and linear models refused a spectrum until they took one.)"""
+    p = _with(P0, CreepSpectrum((1.0, 2.0), (1e-5, 1e-4), 0.3))
+    r = simulate(p, model)
+    assert np.all(np.isfinite(r.height)) and r.height.max() > 0

@@ -29,6 +29,8 @@ from tapgrowth.growth.linear import (
     coefficients,
     eq16_height,
     p_from_j0fext,
+    spectrum_coefficients,
+    spectrum_eq16_height,
 )
 from tapgrowth.growth.options import ModelOption, options_table
 from tapgrowth.growth.result import GrowthResult, GrowthSummary, summarize
@@ -421,11 +423,6 @@ def simulate_linear(
     reaches the sample and Eq. 15 does not describe the residence.
     """
     _checked("linear", locals())
-    if getattr(params.polymer, "spectrum", None) is not None:
-        raise ParameterError(
-            "a polymer with a creep spectrum runs in the map (model='map') only; the "
-            "linear model takes the Kelvin-Voigt polymer (spectrum=None)"
-        )
     saturate = on_collapse == "saturate"
     n_max, _ = _n_cycles(params)
     T = params.cantilever.period
@@ -434,7 +431,20 @@ def simulate_linear(
     beta = 1.0 / pol.relaxation_time
     p = p_from_j0fext(pol.j0_fext, dc)
     t = np.arange(n_max + 1) * T
-    if variant == "a9":
+    if getattr(pol, "spectrum", None) is not None:
+        # the Laplace route for a creep spectrum (see tapgrowth.growth.linear); sample 0 is
+        # the state before the tip acts, as in the other models
+        w, lam, wg = pol.creep_elements()
+        P = p / math.sqrt(af)
+        if variant == "a9":
+            sol = spectrum_coefficients(P, af, vp, w, lam, wg)
+            h = sol.height(t)
+            rate0 = sol.rate()
+        else:
+            h = spectrum_eq16_height(t, P, w, lam, wg)
+            rate0 = float(P * sum(wi / li for wi, li in zip(w, lam, strict=True)))
+        h[0] = 0.0
+    elif variant == "a9":
         h = a9_height(t, p, beta, af, vp)
         co = coefficients(p, beta, af, vp)
         rate0 = co.s_e * co.beta_e - co.c * co.beta / co.beta_e * vp

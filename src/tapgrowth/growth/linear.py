@@ -23,11 +23,33 @@ while substituting A9 into z = h − α v_p t gives instead
 
 The two agree only for α = 1.  Neither replaces v_p by α v_p inside S_e and the residence, which
 a consistent 'observed velocity α v_p' would require (docs/paper-notes.md).
+
+A creep spectrum (:func:`spectrum_height`).  With J(t)F_ext = J0F_ext [w_g + Σ w_i
+(1 − e^{−t/λ_i})] the Appendix's route carries over: Eq. A5 with the Carson transform
+Q(s) = s Ĵ(s)/J0 = w_g + Σ w_i/(1 + λ_i s) and the linearized source of Eq. 15,
+S = P + c z (c = P/(2A_f)), gives ĥ = Q (P/s + c ĥ − c v_p/s²), i.e. (the generalisation of
+Eq. A7)
+
+    ĥ(s) = Q(s) (P s − c v_p) / (s² [1 − c Q(s)]).
+
+Its poles are s = 0 (double) and the m roots r_k of Q(s) = 1/c: Q decreases between its
+poles −1/λ_i, so there is one root in each gap between them and one in (−1/λ_max, 0) for
+c < 1 (in (0, ∞) for c > 1: the linear avalanche).  The inverse transform is
+
+    h(t) = A_0 + A_1 t + Σ_k R_k e^{r_k t},
+    A_1 = −c v_p/(1 − c),   A_0 = P/(1 − c) + c v_p M/(1 − c)²,   M = Σ w_i λ_i,
+    R_k = −(P r_k − c v_p) / (c² r_k² Q'(r_k)),   Q'(s) = −Σ w_i λ_i/(1 + λ_i s)²,
+
+and h(0+) = A_0 + Σ R_k = w_g P/(1 − c w_g), the glassy jump.  One element (w = 1, w_g = 0)
+gives r = −β_e, A_0 = −R = S_e and A_1 = −c(β/β_e) v_p: Eq. A9.  sympy inverts ĥ(s) in
+tests/growth/test_spectrum_linear.py; the continuous model with the linearized force checks
+it numerically.  With τ_res constant (Eq. 16, c = 0) h = P J(t)/J0.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,6 +63,9 @@ __all__ = [
     "coefficients",
     "eq16_height",
     "p_from_j0fext",
+    "spectrum_coefficients",
+    "spectrum_eq16_height",
+    "spectrum_height",
 ]
 
 
@@ -127,3 +152,117 @@ def a9_variant_z(
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
     return _exp_part(t, co) - (co.c * co.beta / co.beta_e + alpha) * piezo_velocity * t
+
+
+class SpectrumLinearSolution:
+    """The closed form h(t) = A_0 + A_1 t + Σ R_k e^{r_k t} [m] of the linearized equation
+    for a creep spectrum (module docstring): ``a0`` [m], ``a1`` [m/s], ``rates`` r_k [1/s],
+    ``residues`` R_k [m]."""
+
+    __slots__ = ("a0", "a1", "rates", "residues")
+
+    def __init__(
+        self, a0: float, a1: float, rates: NDArray[np.float64], residues: NDArray[np.float64]
+    ) -> None:
+        self.a0 = a0
+        self.a1 = a1
+        self.rates = rates
+        self.residues = residues
+
+    def height(self, t: ArrayLike) -> NDArray[np.float64]:
+        """h(t) [m] at times t [s] ≥ 0 (t = 0 gives h(0+), after the glassy jump)."""
+        tt = np.asarray(t, dtype=float)
+        with np.errstate(over="ignore", invalid="ignore"):
+            expo = np.exp(tt[..., None] * self.rates) @ self.residues
+            return np.asarray(self.a0 + self.a1 * tt + expo, dtype=np.float64)
+
+    def rate(self) -> float:
+        """dh/dt at 0+ [m/s]: A_1 + Σ R_k r_k."""
+        return float(self.a1 + np.sum(self.residues * self.rates))
+
+
+def spectrum_coefficients(
+    P: float,
+    free_amplitude: float,
+    piezo_velocity: float,
+    weights: Sequence[float],
+    times: Sequence[float],
+    glassy_weight: float = 0.0,
+) -> SpectrumLinearSolution:
+    """The closed form of the linearized growth for the creep shape
+    w_g + Σ w_i (1 − e^{−t/λ_i}) (Σ w + w_g = 1), P [m] the static source at A_f (module
+    docstring): the roots of Q(s) = 1/c by bracketed Brent iteration between the poles."""
+    from tapgrowth.materials import roots_between_poles
+
+    w = np.asarray(weights, dtype=float)
+    lam = np.asarray(times, dtype=float)
+    order = np.argsort(lam)
+    w, lam = w[order], lam[order]
+    wg = float(glassy_weight)
+    vp = float(piezo_velocity)
+    c = P / (2.0 * free_amplitude)
+    if c == 0.0:  # no source: nothing grows
+        return SpectrumLinearSolution(0.0, 0.0, np.zeros(0), np.zeros(0))
+    inv_c = 1.0 / c
+
+    def q_of_x(x: float) -> float:  # Q(−1/x) − 1/c, x > 0
+        return float(wg + np.sum(w * x / (x - lam)) - inv_c)
+
+    if c < 1.0:
+        xs = roots_between_poles(q_of_x, lam, last_open=True)
+        rates = -1.0 / xs
+    else:
+        xs = roots_between_poles(q_of_x, lam, last_open=False)
+        found = [float(r) for r in -1.0 / xs]
+        if c > 1.0:
+            if wg >= inv_c:  # pragma: no cover - the glassy part alone folds: h(0+) < 0
+                from tapgrowth.errors import DomainError
+
+                raise DomainError(f"linearized growth: c = {c!r} with glassy weight {wg!r} >= 1/c")
+
+            def q_of_s(s: float) -> float:
+                return float(wg + np.sum(w / (1.0 + lam * s)) - inv_c)
+
+            from scipy.optimize import brentq
+
+            hi = 1.0 / lam[0]
+            while q_of_s(hi) > 0.0:
+                hi *= 2.0
+            found.append(float(brentq(q_of_s, 0.0, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps)))
+        rates = np.asarray(found, dtype=float)
+    dq = -np.array([np.sum(w * lam / (1.0 + lam * r) ** 2) for r in rates])
+    residues = -(P * rates - c * vp) / (c * c * rates * rates * dq)
+    mean = float(np.sum(w * lam))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a1 = -c * vp / (1.0 - c)
+        a0 = P / (1.0 - c) + c * vp * mean / (1.0 - c) ** 2
+    return SpectrumLinearSolution(float(a0), float(a1), rates, residues)
+
+
+def spectrum_height(
+    t: ArrayLike,
+    P: float,
+    free_amplitude: float,
+    piezo_velocity: float,
+    weights: Sequence[float],
+    times: Sequence[float],
+    glassy_weight: float = 0.0,
+) -> NDArray[np.float64]:
+    """h(t) [m] of the linearized equation for a creep spectrum (the generalised Eq. A9)."""
+    sol = spectrum_coefficients(P, free_amplitude, piezo_velocity, weights, times, glassy_weight)
+    return sol.height(t)
+
+
+def spectrum_eq16_height(
+    t: ArrayLike,
+    P: float,
+    weights: Sequence[float],
+    times: Sequence[float],
+    glassy_weight: float = 0.0,
+) -> NDArray[np.float64]:
+    """Eq. 16 for a creep spectrum (τ_res constant): h(t) = P [w_g + Σ w_i (1 − e^{−t/λ_i})]
+    [m] for t > 0."""
+    tt = np.asarray(t, dtype=float)
+    lam = np.asarray(times, dtype=float)
+    shape = glassy_weight + (-np.expm1(-tt[..., None] / lam)) @ np.asarray(weights, dtype=float)
+    return np.asarray(P * shape, dtype=np.float64)
