@@ -44,9 +44,12 @@ from numpy.typing import ArrayLike, NDArray
 from tapgrowth.errors import DataError, DomainError, ParameterError
 
 __all__ = [
+    "SPECTRUM_OPTIONS",
     "WLF",
     "CreepSpectrum",
     "RelaxationSpectrum",
+    "load_spectrum",
+    "read_creep_file",
     "read_prony_file",
     "roots_between_poles",
 ]
@@ -400,6 +403,20 @@ class WLF:
                 raise ParameterError(f"WLF {name} must be finite and > 0, got {v!r}")
 
     @classmethod
+    def parse(cls, text: str) -> WLF:
+        """``"C1,C2,T_REF"`` (C_2 and T_ref in K, plain numbers) as a WLF; ParameterError
+        naming the text otherwise."""
+        parts = [x.strip() for x in str(text).split(",")]
+        try:
+            c1, c2, tref = (float(x) for x in parts)
+        except ValueError:
+            raise ParameterError(
+                f"wlf = {text!r}: must be three numbers C1,C2,T_REF (C2 and T_REF in K), "
+                "e.g. 17.44,51.6,200"
+            ) from None
+        return cls(c1, c2, tref)
+
+    @classmethod
     def universal(cls, glass_temperature: float) -> WLF:
         """The universal constants C_1 = 17.44, C_2 = 51.6 K at T_ref = T_g (Ferry Eq. 11-21)."""
         return cls(17.44, 51.6, glass_temperature)
@@ -419,13 +436,7 @@ class WLF:
         return float(10.0 ** self.log10_shift(temperature))
 
 
-def read_prony_file(
-    path: str | os.PathLike[str], equilibrium_modulus: float = 0.0
-) -> RelaxationSpectrum:
-    """Read a two-column Prony spectrum: τ_i [s] and G_i [Pa] per line, whitespace separated,
-    ``#`` comments (the format of the tapping-mode literature, e.g. PIB.txt).  G_e [Pa] is not
-    in the file and is given here.  Raises DataError naming the file."""
-    name = os.fspath(path)
+def _two_columns(name: str, what: str) -> NDArray[np.float64]:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # an empty file: reported below
@@ -435,9 +446,63 @@ def read_prony_file(
     except ValueError as exc:
         raise DataError(f"{name}: not two numeric columns ({exc})") from None
     if data.size == 0:
-        raise DataError(f"{name}: no element (expected lines 'tau_i G_i')")
+        raise DataError(f"{name}: no element (expected lines '{what}')")
     if data.shape[1] != 2:
-        raise DataError(f"{name}: {data.shape[1]} columns, expected 2 (tau_i [s], G_i [Pa])")
+        raise DataError(f"{name}: {data.shape[1]} columns, expected 2 ({what})")
+    return np.asarray(data, dtype=np.float64)
+
+
+def read_creep_file(path: str | os.PathLike[str], glassy_compliance: float = 0.0) -> CreepSpectrum:
+    """Read a two-column creep (retardation) spectrum: λ_i [s] and J_i [1/Pa] per line,
+    whitespace separated, ``#`` comments; J_g [1/Pa] is given here.  Raises DataError
+    naming the file."""
+    name = os.fspath(path)
+    data = _two_columns(name, "lambda_i [s], J_i [1/Pa]")
+    try:
+        return CreepSpectrum(tuple(data[:, 1]), tuple(data[:, 0]), glassy_compliance)
+    except ParameterError as exc:
+        raise DataError(f"{name}: {exc}") from None
+
+
+#: the options that give a growth model's polymer a spectrum, as ``tapgrowth simulate`` flags
+#: (``--prony``...) and sweep ``[options]``, with the SI unit of a value (None: a text), in
+#: the order of :func:`load_spectrum`'s arguments, then the WLF shift ``"C1,C2,T_REF"``
+SPECTRUM_OPTIONS: dict[str, str | None] = {
+    "prony": None,
+    "equilibrium_modulus": "Pa",
+    "creep_spectrum": None,
+    "glassy_compliance": "1/Pa",
+    "wlf": None,
+}
+
+
+def load_spectrum(
+    prony: str | os.PathLike[str] | None = None,
+    equilibrium_modulus: float = 0.0,
+    creep: str | os.PathLike[str] | None = None,
+    glassy_compliance: float = 0.0,
+) -> CreepSpectrum | None:
+    """The creep spectrum of a relaxation file (``prony``: τ_i, G_i, with G_e; converted
+    exactly, :meth:`RelaxationSpectrum.to_creep`) or of a creep file (``creep``: λ_i, J_i,
+    with J_g); None when neither is given, ParameterError when both are (the options of
+    ``tapgrowth simulate`` and of the sweeps)."""
+    if prony is not None and creep is not None:
+        raise ParameterError("give a relaxation spectrum (--prony) or a creep spectrum, not both")
+    if prony is not None:
+        return read_prony_file(prony, equilibrium_modulus).to_creep()
+    if creep is not None:
+        return read_creep_file(creep, glassy_compliance)
+    return None
+
+
+def read_prony_file(
+    path: str | os.PathLike[str], equilibrium_modulus: float = 0.0
+) -> RelaxationSpectrum:
+    """Read a two-column Prony spectrum: τ_i [s] and G_i [Pa] per line, whitespace separated,
+    ``#`` comments (the format of the tapping-mode literature, e.g. PIB.txt).  G_e [Pa] is not
+    in the file and is given here.  Raises DataError naming the file."""
+    name = os.fspath(path)
+    data = _two_columns(name, "tau_i [s], G_i [Pa]")
     try:
         return RelaxationSpectrum(tuple(data[:, 1]), tuple(data[:, 0]), equilibrium_modulus)
     except ParameterError as exc:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from tapgrowth.errors import ParameterError
-from tapgrowth.materials import CreepSpectrum
+from tapgrowth.materials import WLF, CreepSpectrum
 
 __all__ = [
     "Cantilever",
@@ -367,15 +367,46 @@ class Polymer:
         0.0,
         1e6,
     )
+    log10_time_shift: float = _f(
+        0.0,
+        "",
+        "log10 a",
+        "decades by which every retardation time (τ_N, or each λ_i of a spectrum) is "
+        "multiplied: the time shift of a fixed creep shape; from −20 to 20 (a factor 1e20 "
+        "spans the whole glass transition of a polymer, some 15 decades)",
+        -20.0,
+        20.0,
+        low_inclusive=True,
+    )
+    temperature: float | None = _f(
+        None,
+        "K",
+        "T",
+        "sample temperature: the times are shifted by the WLF factor a_T of a "
+        "SpectrumPolymer's ``wlf`` (None: the reference temperature); positive and at most "
+        "1000 K (polymers decompose below 700 K)",
+        0.0,
+        1000.0,
+    )
 
     def __post_init__(self) -> None:
         _validate(self)
 
+    def time_factor(self) -> float:
+        """The factor a = 10^log10_time_shift · a_T [1] multiplying every retardation time; a
+        temperature needs a WLF (:class:`SpectrumPolymer`), else ParameterError."""
+        if self.temperature is not None:
+            raise ParameterError(
+                f"temperature = {self.temperature!r} K: the Kelvin-Voigt polymer has no WLF "
+                "shift; give a SpectrumPolymer with wlf (CLI: --wlf C1,C2,T_REF)"
+            )
+        return float(10.0**self.log10_time_shift)
+
     def creep_elements(self) -> tuple[tuple[float, ...], tuple[float, ...], float]:
         """``(weights w_i, retardation times λ_i [s], glassy weight w_g)`` with
         w_g + Σ w_i = 1: J(t)·F_ext = j0_fext [w_g + Σ w_i (1 − e^{−t/λ_i})].  Kelvin-Voigt
-        (Eq. 9): ((1,), (τ_N,), 0); see :class:`SpectrumPolymer`."""
-        return (1.0,), (self.relaxation_time,), 0.0
+        (Eq. 9): ((1,), (a τ_N,), 0), a = :meth:`time_factor`; see :class:`SpectrumPolymer`."""
+        return (1.0,), (self.relaxation_time * self.time_factor(),), 0.0
 
     @classmethod
     def from_compliance(
@@ -415,8 +446,18 @@ class SpectrumPolymer(Polymer):
     equilibrium compliance times F_ext is ``j0_fext`` and its mean retardation time
     Σ J_i λ_i / Σ J_i is ``relaxation_time``: the shape fixed, an amplitude and a shift free."""
 
+    wlf: WLF | None = field(
+        default=None,
+        metadata={"flat": False, "doc": "WLF shift of the spectrum's times (None: none)"},
+    )
+    """The WLF shift (:class:`tapgrowth.materials.WLF`: C_1, C_2, T_ref) of the spectrum's
+    times: at ``temperature`` T every retardation time is multiplied by a_T (time-temperature
+    superposition, Williams, Landel, Ferry 1955).  None: no temperature dependence."""
+
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.wlf is not None and not isinstance(self.wlf, WLF):
+            raise ParameterError(f"wlf = {self.wlf!r}: must be a tapgrowth.materials.WLF or None")
         sp = self.spectrum
         if sp is not None:
             if not isinstance(sp, CreepSpectrum):
@@ -435,16 +476,34 @@ class SpectrumPolymer(Polymer):
         if sp is None:
             return super().creep_elements()
         je = sp.equilibrium_compliance
+        a = self.time_factor()
         if len(sp.compliances) == 1:  # the mean retardation time is the element's own
-            return (sp.compliances[0] / je,), (self.relaxation_time,), sp.glassy_compliance / je
+            return (
+                (sp.compliances[0] / je,),
+                (self.relaxation_time * a,),
+                sp.glassy_compliance / je,
+            )
         total = math.fsum(sp.compliances)
         mean = math.fsum(j * t for j, t in zip(sp.compliances, sp.times, strict=True)) / total
-        shift = self.relaxation_time / mean
+        shift = self.relaxation_time / mean * a
         return (
             tuple(j / je for j in sp.compliances),
             tuple(t * shift for t in sp.times),
             sp.glassy_compliance / je,
         )
+
+    def time_factor(self) -> float:
+        """a = 10^log10_time_shift · a_T(temperature) [1] (a_T of :attr:`wlf`; 1 without a
+        temperature).  A temperature without a WLF raises ParameterError."""
+        base = float(10.0**self.log10_time_shift)
+        if self.temperature is None:
+            return base
+        if self.wlf is None:
+            raise ParameterError(
+                f"temperature = {self.temperature!r} K needs the spectrum's WLF shift "
+                "(SpectrumPolymer.wlf; CLI: --wlf C1,C2,T_REF)"
+            )
+        return base * self.wlf.shift_factor(self.temperature)
 
     @classmethod
     def from_spectrum(
@@ -548,6 +607,40 @@ class GrowthParameters:
         """The paper's defaults with flat field names set (``free_amplitude=8e-9``,
         ``j0_fext=20e-9``...): the one constructor the CLI and the sweeps use."""
         return _default_growth().replace(**values) if values else _default_growth()
+
+    @classmethod
+    def from_flat_spectrum(
+        cls,
+        spectrum: CreepSpectrum,
+        *,
+        wlf: WLF | None = None,
+        material: bool = True,
+        **values: float | None,
+    ) -> GrowthParameters:
+        """:meth:`from_flat` with a :class:`SpectrumPolymer` of creep spectrum ``spectrum``
+        (and its WLF shift).  With ``material`` the spectrum is the material's creep
+        compliance [1/Pa]: ``j0_fext``, ``relaxation_time`` and ``compliance`` not given in
+        ``values`` come from it (J_e F_ext/Φ, the mean retardation time, J_e/Φ: Eq. 8 with
+        Φ = 2R and F_ext of Eq. 4; :meth:`SpectrumPolymer.from_spectrum`); given, they scale
+        and shift the fixed shape.  Used by ``tapgrowth simulate --prony`` and the sweeps."""
+        if spectrum.fluidity > 0:
+            raise ParameterError(
+                "spectrum: a fluid (a relaxation spectrum with G_e = 0) has no equilibrium "
+                "compliance, the protuberance would flow without bound; give G_e > 0 "
+                "(--equilibrium-modulus)"
+            )
+        base = cls.from_flat(**values)
+        pol = base.polymer
+        fields = {f.name: getattr(pol, f.name) for f in dataclasses.fields(Polymer)}
+        if material:
+            mat = SpectrumPolymer.from_spectrum(
+                spectrum, base.tip.force_at_contact, 2.0 * base.tip.tip_radius
+            )
+            for name in ("j0_fext", "relaxation_time", "compliance"):
+                if name not in values:
+                    fields[name] = getattr(mat, name)
+        new = SpectrumPolymer(**fields, spectrum=spectrum, wlf=wlf)
+        return dataclasses.replace(base, polymer=new)
 
     @classmethod
     def flat_fields(cls) -> dict[str, dataclasses.Field[Any]]:

@@ -38,7 +38,7 @@ CTX = FitContext(free_amplitude=AF, piezo_velocity=VP, span=0.01)
 
 
 def test_the_paper_models_are_registered() -> None:
-    assert fit_model_names() == ("a11", "a9", "kv", "map")
+    assert fit_model_names() == ("a11", "a9", "kv", "map", "kv-spectrum")
     assert fit_model("kv").names == ("j0_fext", "relaxation_time", "cutoff_distance", "alpha")
     with pytest.raises(ParameterError, match="a11, a9, kv, map"):
         fit_model("bogus")

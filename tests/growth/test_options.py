@@ -80,9 +80,12 @@ def test_cli_flags_cover_the_options_exactly() -> None:
         assert str(o.default).lower() in (p.help or "").lower()
     model = params["model"]
     assert isinstance(model.type, click.Choice) and set(model.type.choices) == set(MODELS)
-    assert set(params) - TAKEN - {"model", "json", "as_json", "out"} == set(
+    from tapgrowth.materials import SPECTRUM_OPTIONS
+
+    assert set(params) - TAKEN - {"model", "json", "as_json", "out"} - set(SPECTRUM_OPTIONS) == set(
         GrowthParameters.flat_fields()
     )
+    assert set(SPECTRUM_OPTIONS) <= set(params)
 
 
 def _docs_section() -> str:

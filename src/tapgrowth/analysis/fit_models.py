@@ -20,6 +20,7 @@ entry passed to :func:`register_fit_model`; see ``docs/development.md``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -40,6 +41,7 @@ __all__ = [
     "fit_model_names",
     "fit_models_markdown",
     "register_fit_model",
+    "spectrum_fit_model",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -556,6 +558,90 @@ register_fit_model(
         _NONLINEAR_PARAMETERS,
         _nonlinear_z("map"),
         _nonlinear_guess,
+    )
+)
+
+
+# ---------------------------------------------------------------- a creep spectrum of fixed shape
+
+
+def spectrum_fit_model(
+    shape: Any,
+    name: str = "kv-spectrum",
+    title: str | None = None,
+    model: str = "kv",
+) -> FitModel:
+    """A fit model of growth model ``model`` ("kv" or "map") for a polymer whose creep
+    function has the fixed shape of ``shape`` (a :class:`tapgrowth.materials.CreepSpectrum`,
+    e.g. ``read_prony_file(path, G_e).to_creep()``; any unit): only an amplitude (J0·F_ext,
+    the equilibrium compliance times F_ext) and a time shift (τ_N, the mean retardation time:
+    log10 a = log10(τ_N/τ_shape)) are free besides d_c and α, so that the fit stays
+    identifiable (:class:`tapgrowth.params.SpectrumPolymer`).  Register it with
+    :func:`register_fit_model`."""
+    from tapgrowth.materials import CreepSpectrum
+
+    if not isinstance(shape, CreepSpectrum):
+        raise ParameterError(f"shape = {shape!r}: must be a tapgrowth.materials.CreepSpectrum")
+
+    def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
+        from tapgrowth.growth import simulate
+        from tapgrowth.params import GrowthParameters
+
+        span = float(max(np.max(t), 0.0))
+        params = GrowthParameters.from_flat_spectrum(
+            shape,
+            material=False,
+            free_amplitude=ctx.free_amplitude,
+            piezo_velocity=ctx.piezo_velocity,
+            j0_fext=values["j0_fext"],
+            relaxation_time=values["relaxation_time"],
+            cutoff_distance=values["cutoff_distance"],
+            duration=max(span, 2.0 * GrowthParameters().cantilever.period),
+        )
+        opts: dict[str, Any] = {"on_collapse": "saturate"}
+        if model == "map":
+            opts["reading"] = "elapsed"
+        r = simulate(params, model=model, **opts)
+        h = np.interp(t, r.time, r.height)
+        return np.asarray(h - values["alpha"] * ctx.piezo_velocity * t, dtype=np.float64)
+
+    z.__doc__ = f"z = h − α v_p t with h of the {model} model for a fixed creep shape [m]."
+    amplitude, shift, *rest = _NONLINEAR_PARAMETERS
+    parameters = (
+        dataclasses.replace(
+            amplitude, description="J0·F_ext: the equilibrium compliance times F_ext (amplitude)"
+        ),
+        dataclasses.replace(
+            shift,
+            description="τN: the mean retardation time Σ J_i λ_i/Σ J_i (the shape's time shift)",
+        ),
+        *rest,
+    )
+    n = len(shape.times)
+    return FitModel(
+        name,
+        title
+        or f"the {model} model for a creep spectrum of fixed shape ({n} elements), z = h − α v_p t",
+        "tapgrowth.growth.continuous" if model == "kv" else "Eqs. 12-14",
+        parameters,
+        z,
+        _nonlinear_guess,
+    )
+
+
+def _default_spectrum_shape() -> Any:
+    from tapgrowth.materials import CreepSpectrum
+
+    return CreepSpectrum((1.0, 1.0), (1.0, 10.0))
+
+
+register_fit_model(
+    spectrum_fit_model(
+        _default_spectrum_shape(),
+        "kv-spectrum",
+        "the kv model for a creep spectrum of fixed shape (registered: two equal elements a "
+        "decade apart, a second slow relaxation; spectrum_fit_model builds one from any "
+        "spectrum), z = h − α v_p t",
     )
 )
 

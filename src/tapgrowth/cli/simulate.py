@@ -11,7 +11,14 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 
-from tapgrowth.cli.common import clean_errors, dump_json, given, jsonable, parameter_options
+from tapgrowth.cli.common import (
+    Quantity,
+    clean_errors,
+    dump_json,
+    given,
+    jsonable,
+    parameter_options,
+)
 from tapgrowth.errors import ParameterError
 from tapgrowth.growth import MODELS, OPTIONS, ModelOption
 from tapgrowth.params import GrowthParameters
@@ -126,6 +133,39 @@ def model_options(func: F) -> F:
 )
 @model_options
 @parameter_options(GrowthParameters.flat_fields(), aliases=ALIASES, default_text=_DEFAULT_TEXT)
+@click.option(
+    "--prony",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    default=None,
+    help="The polymer's relaxation spectrum (generalized Maxwell): two columns τ_i [s] and "
+    "G_i [Pa], whitespace-separated, # comments; converted exactly to its creep spectrum.",
+)
+@click.option(
+    "--equilibrium-modulus",
+    type=Quantity("Pa"),
+    default=0.0,
+    help="G_e of --prony [Pa] (0: a fluid, which the growth models refuse).  [default: 0]",
+)
+@click.option(
+    "--creep-spectrum",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    default=None,
+    help="The polymer's creep spectrum (generalized Kelvin-Voigt) instead: two columns "
+    "λ_i [s] and J_i [1/Pa].",
+)
+@click.option(
+    "--glassy-compliance",
+    type=Quantity("1/Pa"),
+    default=0.0,
+    help="J_g of --creep-spectrum [1/Pa].  [default: 0]",
+)
+@click.option(
+    "--wlf",
+    default=None,
+    metavar="C1,C2,T_REF",
+    help="WLF shift of the spectrum (C2, T_REF in K): with --temperature every retardation "
+    "time is multiplied by a_T.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print parameters and summary as JSON.")
 @click.option(
     "--out",
@@ -134,16 +174,40 @@ def model_options(func: F) -> F:
     help="Write trajectory.csv, summary.json and amplitude.png here.",
 )
 @clean_errors
-def simulate(model: str, as_json: bool, out: Path | None, **values: Any) -> None:
+def simulate(
+    model: str,
+    as_json: bool,
+    out: Path | None,
+    prony: Path | None,
+    equilibrium_modulus: float,
+    creep_spectrum: Path | None,
+    glassy_compliance: float,
+    wlf: str | None,
+    **values: Any,
+) -> None:
     """Simulate the growth of the protuberance during a retraction (default: the Fig. 7 set).
 
     Every parameter of tapgrowth.GrowthParameters and every option of the growth models is a
     flag; a parameter not given keeps the paper's value.  With --static-force exact,
     J0 = J0·F_ext / F_ext(0.165 nm), F_ext(d) = HR/(6d²).
+
+    With --prony (or --creep-spectrum) the polymer has that spectrum's creep function: J0·F_ext
+    = J_e F_ext/Φ and τ_N = the mean retardation time (Eq. 8, Φ = 2R) unless --j0-fext and
+    --relaxation-time are given, which then scale and shift the fixed shape (as does
+    --log10-time-shift, and --temperature with --wlf).
     """
     from tapgrowth.growth import simulate as run
+    from tapgrowth.materials import WLF, load_spectrum
 
-    params = GrowthParameters.from_flat(**given(values, GrowthParameters.flat_fields()))
+    flat = given(values, GrowthParameters.flat_fields())
+    spectrum = load_spectrum(prony, equilibrium_modulus, creep_spectrum, glassy_compliance)
+    shift = WLF.parse(wlf) if wlf is not None else None
+    if spectrum is None:
+        if shift is not None:
+            raise ParameterError("--wlf: needs a spectrum (--prony or --creep-spectrum)")
+        params = GrowthParameters.from_flat(**flat)
+    else:
+        params = GrowthParameters.from_flat_spectrum(spectrum, wlf=shift, **flat)
     options = given(values, OPTIONS)
     m = MODELS[model]
     for name in options:
@@ -156,6 +220,9 @@ def simulate(model: str, as_json: bool, out: Path | None, **values: Any) -> None
         raise ParameterError(f"--out {out}: exists and is not a directory")
     result = run(params, model, **options)
     document = {"parameters": parameters_json(result), "summary": result.summary.to_json_dict()}
+    if spectrum is not None:
+        document["parameters"]["spectrum_file"] = str(prony or creep_spectrum)
+        document["parameters"]["spectrum_elements"] = len(spectrum.times)
     if out is not None:
         write_outputs(result, out, document)
     s = result.summary

@@ -202,7 +202,12 @@ def _initial_rate(params: GrowthParameters, c: dict[str, Any]) -> float:
         c["static_mode"],
         c["continuation"],
     )
-    return src / params.polymer.relaxation_time
+    return src / _relaxation_time(params)
+
+
+def _relaxation_time(params: GrowthParameters) -> float:
+    """τ_N [s] times the polymer's time factor (its log10 shift and WLF a_T; 1 by default)."""
+    return params.polymer.relaxation_time * params.polymer.time_factor()
 
 
 def _finish(
@@ -279,7 +284,7 @@ def simulate_map(
         n, h, z, amp, phi, kc = run_map(
             n_max,
             T,
-            pol.relaxation_time,
+            _relaxation_time(params),
             params.experiment.piezo_velocity,
             c["sp"],
             c["static_mode"],
@@ -358,7 +363,7 @@ def simulate_continuous(
             n_max,
             int(steps_per_cycle),
             T,
-            pol.relaxation_time,
+            _relaxation_time(params),
             params.experiment.piezo_velocity,
             c["sp"],
             c["static_mode"],
@@ -428,7 +433,6 @@ def simulate_linear(
     T = params.cantilever.period
     exp, tip, pol = params.experiment, params.tip, params.polymer
     af, vp, dc = exp.free_amplitude, exp.piezo_velocity, tip.cutoff_distance
-    beta = 1.0 / pol.relaxation_time
     p = p_from_j0fext(pol.j0_fext, dc)
     t = np.arange(n_max + 1) * T
     if getattr(pol, "spectrum", None) is not None:
@@ -445,12 +449,14 @@ def simulate_linear(
             rate0 = float(P * sum(wi / li for wi, li in zip(w, lam, strict=True)))
         h[0] = 0.0
     elif variant == "a9":
+        beta = 1.0 / _relaxation_time(params)
         h = a9_height(t, p, beta, af, vp)
         co = coefficients(p, beta, af, vp)
         rate0 = co.s_e * co.beta_e - co.c * co.beta / co.beta_e * vp
     else:
-        h = eq16_height(t, pol.j0_fext, dc, af, pol.relaxation_time)
-        rate0 = p / math.sqrt(af) * beta
+        tau = _relaxation_time(params)
+        h = eq16_height(t, pol.j0_fext, dc, af, tau)
+        rate0 = p / math.sqrt(af) * (1.0 / tau)
     z = h - vp * t
     amp = np.where(z > 0, af - z, af)
     phi = np.clip(residence_fraction_linear(z, af, dc), 0.0, 1.0)

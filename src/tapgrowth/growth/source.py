@@ -68,7 +68,7 @@ def _gain(h: float, sp: np.ndarray) -> float:  # pragma: no cover - compiled
         gain = gain * derjaguin_factor_scalar(h, sp[SP_DERJAGUIN_RADIUS], sp[SP_DERJAGUIN_DIAMETER])
     if sp[SP_CYLINDER_DIAMETER] > 0.0:
         gain = gain * (1.0 + h / sp[SP_CYLINDER_DIAMETER])
-    return gain
+    return float(gain)
 
 
 @numba.njit(cache=True, inline="always")

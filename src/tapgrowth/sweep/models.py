@@ -125,16 +125,90 @@ def _growth_parameter_units() -> dict[str, str]:
     return {k: str(f.metadata["unit"]) for k, f in GrowthParameters.flat_fields().items()}
 
 
+def _spectrum_options() -> dict[str, str | None]:
+    """:data:`tapgrowth.materials.SPECTRUM_OPTIONS`: the options of every growth adapter that
+    give the polymer a creep spectrum (fixed shape; the sweepable j0_fext, relaxation_time,
+    log10_time_shift and temperature scale and shift it).  File paths are relative to the
+    working directory."""
+    from tapgrowth.materials import SPECTRUM_OPTIONS
+
+    return SPECTRUM_OPTIONS
+
+
+def _split_spectrum_options(
+    options: Mapping[str, Any],
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(model options, spectrum options with SI values); ConfigError for a bad value."""
+    from tapgrowth.units import UnitError, parse_quantity
+
+    model_opts: dict[str, Any] = {}
+    spec: dict[str, Any] = {}
+    table = _spectrum_options()
+    for key, value in options.items():
+        if key not in table:
+            model_opts[key] = value
+            continue
+        unit = table[key]
+        if unit is None:
+            if not isinstance(value, str):
+                raise ConfigError(f"options.{key} = {value!r}: must be a string")
+            spec[key] = value
+        else:
+            if isinstance(value, bool) or not isinstance(value, int | float | str):
+                raise ConfigError(f"options.{key} = {value!r}: must be a number or a quantity")
+            try:
+                spec[key] = parse_quantity(value, unit, name=f"options.{key}")
+            except UnitError as exc:
+                raise ConfigError(str(exc)) from None
+    return model_opts, spec
+
+
+@functools.lru_cache(maxsize=8)
+def _load_spectrum(
+    prony: str | None, equilibrium_modulus: float, creep: str | None, glassy_compliance: float
+) -> Any:
+    from tapgrowth.materials import load_spectrum
+
+    return load_spectrum(prony, equilibrium_modulus, creep, glassy_compliance)
+
+
+def _spectrum_of(spec: Mapping[str, Any]) -> tuple[Any, Any]:
+    """(CreepSpectrum or None, WLF or None) of the spectrum options."""
+    from tapgrowth.materials import WLF
+
+    spectrum = _load_spectrum(
+        spec.get("prony"),
+        float(spec.get("equilibrium_modulus", 0.0)),
+        spec.get("creep_spectrum"),
+        float(spec.get("glassy_compliance", 0.0)),
+    )
+    wlf = WLF.parse(spec["wlf"]) if "wlf" in spec else None
+    if spectrum is None and (wlf is not None or spec):
+        raise ConfigError(
+            f"options: {sorted(spec)} need a spectrum: options.prony or options.creep_spectrum"
+        )
+    return spectrum, wlf
+
+
 def _check_growth_options(model: str, options: Mapping[str, Any]) -> None:
     """The options of a growth model against its declaration in :data:`tapgrowth.growth.MODELS`
-    (the messages start with ``options.``)."""
+    and :data:`tapgrowth.materials.SPECTRUM_OPTIONS` (the messages start with ``options.``; a
+    spectrum file is read once here)."""
     from tapgrowth.growth import MODELS
 
+    options, spec = _split_spectrum_options(options)
+    if spec:
+        try:
+            _spectrum_of(spec)
+        except TapgrowthError as exc:
+            msg = str(exc)
+            raise ConfigError(msg if msg.startswith("options") else f"options: {msg}") from None
     specs = {o.name: o for o in MODELS[model].specs}
     for key, value in options.items():
         if key not in specs:
             raise ConfigError(
-                f"options.{key}: model {model!r} takes no option {key!r}; it takes {list(specs)}"
+                f"options.{key}: model {model!r} takes no option {key!r}; it takes "
+                f"{list(specs) + list(_spectrum_options())}"
             )
         try:
             specs[key].check(value)
@@ -151,11 +225,19 @@ def _check_growth_fixed(params: Mapping[str, float]) -> None:
 def run_growth(
     model: str, params: Mapping[str, float], options: Mapping[str, Any]
 ) -> dict[str, Any]:
-    """One growth-model point: ``simulate(GrowthParameters.from_flat(**params), model)``."""
+    """One growth-model point: ``simulate(GrowthParameters.from_flat(**params), model)``, or
+    with :meth:`GrowthParameters.from_flat_spectrum` when the options name a spectrum."""
     from tapgrowth.growth import simulate
     from tapgrowth.params import GrowthParameters
 
-    s = simulate(GrowthParameters.from_flat(**params), model, **options).summary
+    options, spec = _split_spectrum_options(options)
+    if spec:
+        spectrum, wlf = _spectrum_of(spec)
+        flat: dict[str, Any] = dict(params)
+        gp = GrowthParameters.from_flat_spectrum(spectrum, wlf=wlf, **flat)
+    else:
+        gp = GrowthParameters.from_flat(**params)
+    s = simulate(gp, model, **options).summary
     return {k: getattr(s, k) for k in GROWTH_QUANTITIES}
 
 
