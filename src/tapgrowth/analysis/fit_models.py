@@ -588,16 +588,19 @@ def spectrum_fit_model(
         from tapgrowth.params import GrowthParameters
 
         span = float(max(np.max(t), 0.0))
-        params = GrowthParameters.from_flat_spectrum(
-            shape,
-            material=False,
-            free_amplitude=ctx.free_amplitude,
-            piezo_velocity=ctx.piezo_velocity,
-            j0_fext=values["j0_fext"],
-            relaxation_time=values["relaxation_time"],
-            cutoff_distance=values["cutoff_distance"],
-            duration=max(span, 2.0 * GrowthParameters().cantilever.period),
-        )
+        try:
+            params = GrowthParameters.from_flat_spectrum(
+                shape,
+                material=False,
+                free_amplitude=ctx.free_amplitude,
+                piezo_velocity=ctx.piezo_velocity,
+                j0_fext=values["j0_fext"],
+                relaxation_time=values["relaxation_time"],
+                cutoff_distance=values["cutoff_distance"],
+                duration=max(span, 2.0 * GrowthParameters().cantilever.period),
+            )
+        except ParameterError:  # outside the parameters' ranges: no model value
+            return np.full(np.shape(t), np.nan)
         opts: dict[str, Any] = {"on_collapse": "saturate"}
         if model == "map":
             opts["reading"] = "elapsed"
@@ -609,7 +612,10 @@ def spectrum_fit_model(
     amplitude, shift, *rest = _NONLINEAR_PARAMETERS
     parameters = (
         dataclasses.replace(
-            amplitude, description="J0·F_ext: the equilibrium compliance times F_ext (amplitude)"
+            amplitude,
+            description="J0·F_ext: the equilibrium compliance times F_ext (amplitude)",
+            upper=lambda ctx: 0.999 * 10e-6 / ctx.free_amplitude,  # Polymer.j0_fext's range
+            bounds_doc="1e-9 A_f … 9.99 µm",
         ),
         dataclasses.replace(
             shift,
