@@ -19,7 +19,7 @@ from typing import Any, Literal
 import numpy as np
 
 from tapgrowth.errors import ParameterError
-from tapgrowth.growth.continuous import run_continuous
+from tapgrowth.growth.continuous import run_continuous, run_continuous_spectrum
 from tapgrowth.growth.cyclemap import READINGS, run_map, run_map_spectrum
 from tapgrowth.growth.linear import (
     a9_height,
@@ -29,6 +29,8 @@ from tapgrowth.growth.linear import (
     coefficients,
     eq16_height,
     p_from_j0fext,
+    spectrum_coefficients,
+    spectrum_eq16_height,
 )
 from tapgrowth.growth.options import ModelOption, options_table
 from tapgrowth.growth.result import GrowthResult, GrowthSummary, summarize
@@ -200,7 +202,12 @@ def _initial_rate(params: GrowthParameters, c: dict[str, Any]) -> float:
         c["static_mode"],
         c["continuation"],
     )
-    return src / params.polymer.relaxation_time
+    return src / _relaxation_time(params)
+
+
+def _relaxation_time(params: GrowthParameters) -> float:
+    """τ_N [s] times the polymer's time factor (its log10 shift and WLF a_T; 1 by default)."""
+    return params.polymer.relaxation_time * params.polymer.time_factor()
 
 
 def _finish(
@@ -277,7 +284,7 @@ def simulate_map(
         n, h, z, amp, phi, kc = run_map(
             n_max,
             T,
-            pol.relaxation_time,
+            _relaxation_time(params),
             params.experiment.piezo_velocity,
             c["sp"],
             c["static_mode"],
@@ -346,27 +353,41 @@ def simulate_continuous(
     fixed steps of T/n.  ``derjaguin``: as in :func:`simulate_map`.
     """
     _checked("kv", locals())
-    if getattr(params.polymer, "spectrum", None) is not None:
-        raise ParameterError(
-            "a polymer with a creep spectrum runs in the map (model='map') only; the "
-            "continuous ('kv') model takes the Kelvin-Voigt polymer (spectrum=None)"
-        )
     saturate = on_collapse == "saturate"
     c = _common(params, static_force, continuation, derjaguin, stiffness)
     n_max, stop = _n_cycles(params)
     T = params.cantilever.period
-    n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
-        n_max,
-        int(steps_per_cycle),
-        T,
-        params.polymer.relaxation_time,
-        params.experiment.piezo_velocity,
-        c["sp"],
-        c["static_mode"],
-        c["continuation"],
-        stop,
-        saturate,
-    )
+    pol = params.polymer
+    if getattr(pol, "spectrum", None) is None:
+        n, t, h, z, amp, phi, tc, _n_steps = run_continuous(
+            n_max,
+            int(steps_per_cycle),
+            T,
+            _relaxation_time(params),
+            params.experiment.piezo_velocity,
+            c["sp"],
+            c["static_mode"],
+            c["continuation"],
+            stop,
+            saturate,
+        )
+        rate0 = _initial_rate(params, c)
+    else:
+        w, lam, wg = pol.creep_elements()
+        n, t, h, z, amp, phi, tc, _n_steps, rate0 = run_continuous_spectrum(
+            n_max,
+            int(steps_per_cycle),
+            T,
+            np.asarray(w, dtype=np.float64),
+            np.asarray(lam, dtype=np.float64),
+            float(wg),
+            params.experiment.piezo_velocity,
+            c["sp"],
+            c["static_mode"],
+            c["continuation"],
+            stop,
+            saturate,
+        )
     sl = slice(0, n + 1)
     kc = math.floor(tc / T) + 1 if tc >= 0 else -1
     opts = {
@@ -386,7 +407,7 @@ def simulate_continuous(
         z[sl],
         amp[sl],
         phi[sl],
-        _initial_rate(params, c),
+        float(rate0),
         tc if tc >= 0 else math.nan,
         kc,
     )
@@ -407,26 +428,35 @@ def simulate_linear(
     reaches the sample and Eq. 15 does not describe the residence.
     """
     _checked("linear", locals())
-    if getattr(params.polymer, "spectrum", None) is not None:
-        raise ParameterError(
-            "a polymer with a creep spectrum runs in the map (model='map') only; the "
-            "linear model takes the Kelvin-Voigt polymer (spectrum=None)"
-        )
     saturate = on_collapse == "saturate"
     n_max, _ = _n_cycles(params)
     T = params.cantilever.period
     exp, tip, pol = params.experiment, params.tip, params.polymer
     af, vp, dc = exp.free_amplitude, exp.piezo_velocity, tip.cutoff_distance
-    beta = 1.0 / pol.relaxation_time
     p = p_from_j0fext(pol.j0_fext, dc)
     t = np.arange(n_max + 1) * T
-    if variant == "a9":
+    if getattr(pol, "spectrum", None) is not None:
+        # the Laplace route for a creep spectrum (see tapgrowth.growth.linear); sample 0 is
+        # the state before the tip acts, as in the other models
+        w, lam, wg = pol.creep_elements()
+        P = p / math.sqrt(af)
+        if variant == "a9":
+            sol = spectrum_coefficients(P, af, vp, w, lam, wg)
+            h = sol.height(t)
+            rate0 = sol.rate()
+        else:
+            h = spectrum_eq16_height(t, P, w, lam, wg)
+            rate0 = float(P * sum(wi / li for wi, li in zip(w, lam, strict=True)))
+        h[0] = 0.0
+    elif variant == "a9":
+        beta = 1.0 / _relaxation_time(params)
         h = a9_height(t, p, beta, af, vp)
         co = coefficients(p, beta, af, vp)
         rate0 = co.s_e * co.beta_e - co.c * co.beta / co.beta_e * vp
     else:
-        h = eq16_height(t, pol.j0_fext, dc, af, pol.relaxation_time)
-        rate0 = p / math.sqrt(af) * beta
+        tau = _relaxation_time(params)
+        h = eq16_height(t, pol.j0_fext, dc, af, tau)
+        rate0 = p / math.sqrt(af) * (1.0 / tau)
     z = h - vp * t
     amp = np.where(z > 0, af - z, af)
     phi = np.clip(residence_fraction_linear(z, af, dc), 0.0, 1.0)
