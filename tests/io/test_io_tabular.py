@@ -106,6 +106,7 @@ def test_whitespace_delimited(tmp_path):
         ("", "empty file"),
         ("   \n\n", "empty file"),
         ("z [nm],amplitude [nm]\n", "header only"),
+        ('"#,"\n', "no table"),  # a quoted cell that is a comment once unquoted (found by fuzzing)
         (
             "z [nm],amplitude [nm]\n"
             + "\n".join(f"{i},{i}" for i in range(5))

@@ -306,6 +306,8 @@ def read_tabular(path: str | Path, *, segment: str | None = None) -> CurveSet:
             for r in csv.reader(io.StringIO(body_text), delimiter=delim)
             if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")
         ]
+    if not rows:  # e.g. a quoted first cell that reads as a comment once unquoted
+        raise DataError(f"{src}: no table (every line is blank or a comment once parsed)")
     headers = [h.strip() for h in rows[0]]
     if all(_is_number(h) for h in headers if h):
         raise DataError(
