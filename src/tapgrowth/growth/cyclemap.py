@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.growth.source import SP_FREE_AMPLITUDE, evaluate_source
+from tapgrowth.physics.rheology import creep_compliance_scalar
 
 __all__ = ["READINGS", "run_map", "run_map_spectrum"]
 
@@ -66,7 +67,7 @@ def run_map(
     amp[0] = a0
     phi[0] = p0
     ratio = period / relaxation_time
-    decay = -math.expm1(-ratio)  # 1 − exp(−T/τN)
+    decay = creep_compliance_scalar(period, 1.0, relaxation_time)  # 1 − exp(−T/τN), Eq. 9
     step = piezo_velocity * period
     tiny = 1e-20 * sp[SP_FREE_AMPLITUDE]
     collapse_cycle = -1
@@ -142,7 +143,7 @@ def run_map_spectrum(
     decay = np.empty(m)
     for i in range(m):
         ratio[i] = period / times[i]
-        decay[i] = -math.expm1(-ratio[i])
+        decay[i] = creep_compliance_scalar(period, 1.0, times[i])  # Eq. 9's shape
     a0, p0, src, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
     # the glassy jump at t = 0+ is carried by cycle 1 (the map samples after each cycle)
     h[0] = 0.0

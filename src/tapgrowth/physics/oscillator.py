@@ -112,7 +112,7 @@ def ring_down_time(cantilever: Cantilever) -> float:
     With ν_r = 293.23 kHz and Q = 450 this is 4.88e-4 s: the paper's τ = 4.9e-4 s.  The paper
     writes β = ν_r/2Q, which would give 3.07e-3 s; its number needs β = ω_r/2Q.
     """
-    return 2.0 * cantilever.quality_factor / cantilever.angular_resonance
+    return cantilever.ring_down_time  # 1/β, written once (params.Cantilever)
 
 
 def adiabatic_rate_limits(amplitude: float, cantilever: Cantilever) -> tuple[float, float]:
