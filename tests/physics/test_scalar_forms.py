@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from tapgrowth import physics
@@ -149,6 +149,10 @@ def test_every_compiled_scalar_is_exported_or_a_kernel_form() -> None:
 
 
 _REL = 1e-15
+# Below the smallest normal double a result carries fewer than 53 bits, so a relative bound
+# cannot hold there (hypothesis found delta = 1.2e-214 giving a force of 4e-319); one normal
+# "tiny" of absolute slack covers the subnormal range and nothing else.
+_TINY = float(np.finfo(float).tiny)
 
 
 @settings(deadline=None, max_examples=200)
@@ -161,7 +165,7 @@ def test_vdw_prescaled_form_agrees_with_eq4(d: float, h: float, r: float) -> Non
 
     want = physics.vdw_force_scalar(d, h, r)
     assert vdw_force_prescaled_scalar(d, h * r, 6.0) == want
-    assert abs(vdw_force_prescaled_scalar(d, h * r / 6.0, 1.0) - want) <= _REL * want
+    assert abs(vdw_force_prescaled_scalar(d, h * r / 6.0, 1.0) - want) <= _REL * want + _TINY
 
 
 @settings(deadline=None, max_examples=100)
@@ -180,6 +184,7 @@ def test_vdw_derivative_is_the_derivative_of_eq4(d: float, h: float, r: float) -
 
 
 @settings(deadline=None, max_examples=200)
+@example(delta=1.2052265127395197e-214, e=1e6, r=5.960464477539063e-08, a0=1e-10)  # subnormal
 @given(
     delta=st.floats(0.0, 5e-9),
     e=_ARGS["effective_modulus"],
@@ -193,7 +198,7 @@ def test_hertz_kernel_form_agrees_with_dmt(delta: float, e: float, r: float, a0:
 
     want = physics.dmt_contact_force_scalar(delta, e, r, 0.0, a0)
     got = hertz_force_prescaled_scalar(delta, 4.0 / 3.0 * e * np.sqrt(r))
-    assert abs(got - want) <= _REL * want
+    assert abs(got - want) <= _REL * want + _TINY
 
 
 @settings(deadline=None, max_examples=200)
@@ -202,7 +207,7 @@ def test_linear_static_height_is_j0fext_times_eq15(af: float, j0: float, dc: flo
     """P = J0 F_ext (1/π) sqrt(2 d_c/A_f) against J0 F_ext times Eq. 15 at z = 0 (another
     rounding order, see linear_static_height_scalar): within 1e-15."""
     want = j0 * physics.residence_fraction_linear_scalar(0.0, af, dc)
-    assert abs(physics.linear_static_height_scalar(af, j0, dc) - want) <= _REL * want
+    assert abs(physics.linear_static_height_scalar(af, j0, dc) - want) <= _REL * want + _TINY
 
 
 @settings(deadline=None, max_examples=100)
@@ -233,4 +238,4 @@ def test_time_domain_law_agrees_with_eq4_and_dmt(
         scale = physics.vdw_force_scalar(a0, h, r) + physics.dmt_contact_force_scalar(
             a0 - gap, e, r, 0.0, a0
         )
-    assert abs(got - want) <= 4 * _REL * scale
+    assert abs(got - want) <= 4 * _REL * scale + _TINY
