@@ -319,8 +319,17 @@ class Tip:
 
     @property
     def force_at_contact(self) -> float:
-        """F_ext = HR/(6 a_0²) [N], Eq. 4 at the contact distance (3.06 nN by default)."""
-        return self.hamaker_constant * self.tip_radius / (6.0 * self.contact_distance**2)
+        """F_ext = HR/(6 a_0²) [N], Eq. 4 at the contact distance (3.06 nN by default):
+        :func:`tapgrowth.physics.forces.vdw_force_scalar` at d = a_0, the compiled scalar the
+        growth and time-domain kernels use (imported here because :mod:`tapgrowth.physics`
+        imports this module)."""
+        from tapgrowth.physics.forces import vdw_force_scalar
+
+        return float(
+            vdw_force_scalar(
+                float(self.contact_distance), float(self.hamaker_constant), float(self.tip_radius)
+            )
+        )
 
     def compliance_from_product(self, j0_fext: float) -> float:
         """J0 = J0·F_ext / F_ext(a_0) [m/N]: the paper's product (Sec. III.C) mapped to a

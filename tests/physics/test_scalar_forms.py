@@ -46,6 +46,8 @@ _ARGS: dict[str, st.SearchStrategy[float]] = {
     "relaxation_time": st.floats(1e-8, 1.0),
     "j0_fext": st.floats(1e-10, 1e-7),
     "residence_fraction": st.floats(0.0, 1.0),
+    "contact_radius": st.floats(0.0, 50e-9),
+    "work_of_adhesion": st.floats(0.0, 1.0),
 }
 
 _PAIRS = [
@@ -125,6 +127,9 @@ _KERNEL_FORMS = {
     "vdw_force_prescaled_scalar",
     "vdw_force_derivative_prescaled_scalar",
     "hertz_force_prescaled_scalar",
+    "jkr_adhesion_prescaled_scalar",
+    "jkr_load_prescaled_scalar",
+    "jkr_indentation_prescaled_scalar",
 }
 
 

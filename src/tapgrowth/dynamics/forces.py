@@ -36,13 +36,18 @@ unit] and force on the tip positive upward (repulsive), δ = a0 − d:
 
 The coefficients are packed in a :class:`ForceParams` named tuple by :func:`force_coefficients`,
 in whatever consistent units the caller uses (the integrator uses lengths in A_f and forces in
-k·A_f; :func:`tip_sample_force` uses SI).  Eq. 4 (and its derivative) and the Hertz term are
-not written here: they are the compiled scalars of :mod:`tapgrowth.physics.forces`
+k·A_f; :func:`tip_sample_force` uses SI).  Eq. 4 (and its derivative), the Hertz term and
+the JKR load and indentation are not written here: they are the compiled scalars of
+:mod:`tapgrowth.physics.forces`
 (:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar` with the prescaled −c_vdw, the
 force on the tip, and divisor 1;
-:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), in the operation order this
-law has always used (the same machine code: the scalars are inlined, and the sign carried by
-the coefficient is hoisted out of the loop).  Editing them there does not invalidate the
+:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`;
+:func:`~tapgrowth.physics.forces.jkr_load_prescaled_scalar` and its adhesive part,
+:func:`~tapgrowth.physics.forces.jkr_indentation_prescaled_scalar`, which :func:`_jkr_radius`
+inverts and :func:`force_coefficients` evaluates at the end of the branch; :func:`jkr_contact`
+is their SI array form), in the operation order this law has always used (the same machine
+code: the scalars are inlined, and the sign carried by the coefficient is hoisted out of the
+loop).  Editing them there does not invalidate the
 cached kernels: clear numba's caches (docs/development.md).
 """
 
@@ -60,6 +65,11 @@ from tapgrowth.errors import ParameterError
 from tapgrowth.params import Tip
 from tapgrowth.physics.forces import (
     hertz_force_prescaled_scalar,
+    jkr_adhesion_prescaled_scalar,
+    jkr_indentation,
+    jkr_indentation_prescaled_scalar,
+    jkr_load,
+    jkr_load_prescaled_scalar,
     vdw_force_derivative_prescaled_scalar,
     vdw_force_prescaled_scalar,
 )
@@ -133,7 +143,7 @@ def force_coefficients(
     wa = contact.work_of_adhesion * L / F0
     cr = 2.0 / 3.0 * math.sqrt(6.0 * math.pi * wa / k) * r
     amin = (math.pi * wa * r * r / (6.0 * k)) ** (1.0 / 3.0)
-    dmin = amin * amin / r - cr / r * math.sqrt(amin)
+    dmin = jkr_indentation_prescaled_scalar(amin, r, cr)
     return ForceParams(
         vdw=vdw,
         a0=a0,
@@ -157,7 +167,9 @@ def force_coefficients(
 def _jkr_radius(delta: float, p: ForceParams) -> float:
     """Contact radius a on the stable JKR branch at indentation δ (clamped at δ_min).
 
-    With s = √a the relation δ = a²/R − c3 √a reads g(s) = s⁴ − c3R s − Rδ = 0; g is convex
+    With s = √a the relation δ = a²/R − c3 √a
+    (:func:`~tapgrowth.physics.forces.jkr_indentation_prescaled_scalar`) reads
+    g(s) = s⁴ − c3R s − Rδ = 0; g is convex
     for s > 0 and increasing past s_min (4 s_min³ = c3 R), and s0 = (c3 R)^{1/3} + (R δ⁺)^{1/4}
     has g(s0) ≥ 0, so Newton from s0 decreases monotonically onto the larger root."""
     if delta <= p.jkr_dmin:
@@ -207,8 +219,8 @@ def tip_force(
         delta = a0 - d
         a = _jkr_radius(delta, p)
         s = math.sqrt(a)
-        fa = -p.jkr_c2 * (a * s)
-        f = p.jkr_k * (a * a * a) + fa
+        fa = jkr_adhesion_prescaled_scalar(a, p.jkr_c2)
+        f = jkr_load_prescaled_scalar(a, p.jkr_k, p.jkr_c2)
         ddelta = 2.0 * a / p.jkr_r - 0.5 * p.jkr_cr / (p.jkr_r * s) if delta > p.jkr_dmin else 0.0
         dfa_da = -1.5 * p.jkr_c2 * s
         df_da = 3.0 * p.jkr_k * (a * a) + dfa_da
@@ -290,9 +302,10 @@ def jkr_contact(
     """The JKR load and indentation at contact radius a [m] (Maugis 2000, Eqs. 4.147-4.148;
     Johnson, Kendall, Roberts 1971): (F [N], δ [m]) with K = (4/3)E*,
     F = K a³/R − sqrt(6πWKa³), δ = a²/R − (2/3) sqrt(6πWa/K).  The parametric form that
-    :func:`tip_force` inverts; F minimal (−(3/2)πWR, the pull-off force) at a³ = (3/2)πWR²/K."""
-    a = np.asarray(contact_radius, dtype=float)
-    k = 4.0 / 3.0 * effective_modulus
-    f = k * a**3 / tip_radius - np.sqrt(6.0 * np.pi * work_of_adhesion * k * a**3)
-    delta = a**2 / tip_radius - 2.0 / 3.0 * np.sqrt(6.0 * np.pi * work_of_adhesion * a / k)
-    return f, delta
+    :func:`tip_force` inverts, from the same compiled scalars
+    (:func:`tapgrowth.physics.jkr_load`, :func:`tapgrowth.physics.jkr_indentation`); F minimal
+    (−(3/2)πWR, the pull-off force) at a³ = (3/2)πWR²/K."""
+    return (
+        jkr_load(contact_radius, effective_modulus, tip_radius, work_of_adhesion),
+        jkr_indentation(contact_radius, effective_modulus, tip_radius, work_of_adhesion),
+    )

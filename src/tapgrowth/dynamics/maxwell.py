@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.dynamics import integrator as ig
+from tapgrowth.physics.forces import vdw_force_prescaled_scalar
 
 __all__ = [
     "COL_INDENT",
@@ -107,6 +108,32 @@ def mode_propagators(modes: NDArray[np.float64], fd: float, du: float) -> NDArra
     return np.array(rows, dtype=float)
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _surface_force(
+    z: float,
+    xb: float,
+    inc: bool,
+    surf: tuple[float, float, float],
+    gc: NDArray[np.float64],
+    arms: NDArray[np.float64],
+) -> float:  # pragma: no cover - compiled
+    """The force on the tip (kernel units, see :func:`_kernel`) at tip position z over the
+    surface x_b: in contact (``inc``) the Lee-Radok Hertz force of the arms,
+    c_e p_b − f_a + Σ c_i (p_b − p_i) with p_b = δ^{3/2}, δ = −z (López-Guerra & Solares
+    2014); out of contact the van der Waals attraction of Eq. 4 at the distance d + â0,
+    d = z − x_b, −f_a â0²/(d + â0)² (:func:`tapgrowth.physics.forces.vdw_force_prescaled_scalar`
+    with c = −f_a â0², divisor 1: the operation order the kernel has always used)."""
+    ce, fa, a0 = surf
+    if inc:
+        dl = -z if z < 0.0 else 0.0
+        pb = dl * math.sqrt(dl)
+        f = ce * pb - fa
+        for i in range(arms.size):
+            f += gc[i] * (pb - arms[i])
+        return f
+    return vdw_force_prescaled_scalar(z - xb + a0, -fa * a0 * a0, 1.0)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _kernel(
     state: NDArray[np.float64],
@@ -136,7 +163,6 @@ def _kernel(
     n_periods, n_skip, n_avg, n_steps = steps
     nm = modes.shape[0]
     na = arms.size
-    ce, fa, a0 = surf
     du = 2.0 * math.pi / n_steps
     hdu = 0.5 * du
     x = np.empty(nm)
@@ -167,16 +193,7 @@ def _kernel(
         z = zc
         for j in range(nm):
             z += x[j]
-        # the force at the start of the segment
-        if inc:
-            dl = -z if z < 0.0 else 0.0
-            pb = dl * math.sqrt(dl)
-            f = ce * pb - fa
-            for i in range(na):
-                f += gc[i] * (pb - arms[i])
-        else:
-            gap = z - xb
-            f = -fa * a0 * a0 / ((gap + a0) * (gap + a0))
+        f = _surface_force(z, xb, inc, surf, gc, arms)  # at the start of the segment
         s_x = s_xc = s_xs = s_fz = s_h = s_fv = s_dr = s_dm = s_dz = 0.0
         n_con = 0
         min_d = 1e300
@@ -279,15 +296,7 @@ def _kernel(
                             a = -arms[i] if arms[i] < 0.0 else 0.0
                             arms[i] = a * math.sqrt(a)
                         xb = z
-                if inc:
-                    dl1 = -z if z < 0.0 else 0.0
-                    pb1 = dl1 * math.sqrt(dl1)
-                    f = ce * pb1 - fa
-                    for i in range(na):
-                        f += gc[i] * (pb1 - arms[i])
-                else:
-                    gap = z - xb
-                    f = -fa * a0 * a0 / ((gap + a0) * (gap + a0))
+                f = _surface_force(z, xb, inc, surf, gc, arms)
                 # second half kick
                 for j in range(nm):
                     v[j] = vh[j] + hdu * om[j] * om[j] * kr[j] * f

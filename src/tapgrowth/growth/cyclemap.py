@@ -37,6 +37,55 @@ __all__ = ["READINGS", "run_map", "run_map_spectrum"]
 READINGS = {"literal": 0, "elapsed": 1, "kelvin-voigt": 2}
 
 
+@numba.njit(cache=True, inline="always")
+def _start(
+    n_cycles: int, sp: np.ndarray, static_mode: int, continuation: int
+) -> tuple[
+    tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    float,
+    float,
+    bool,
+]:  # pragma: no cover - compiled
+    """The sample arrays (h, z, amp, phi) of a map run with sample 0 stored (h = z = 0, the
+    source at the start), and ``(residence, source, collapsed)`` there."""
+    h = np.empty(n_cycles + 1)
+    z = np.empty(n_cycles + 1)
+    amp = np.empty(n_cycles + 1)
+    phi = np.empty(n_cycles + 1)
+    a0, p0, src, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
+    h[0] = 0.0
+    z[0] = 0.0
+    amp[0] = a0
+    phi[0] = p0
+    return (h, z, amp, phi), p0, src, c0
+
+
+@numba.njit(cache=True, inline="always")
+def _stops(
+    k: int,
+    zk: float,
+    collapsed: bool,
+    collapse_cycle: int,
+    positive: bool,
+    stop_at_recovery: bool,
+    saturate: bool,
+) -> tuple[int, bool, bool]:  # pragma: no cover - compiled
+    """After sample k of a map run (sample top z_k, ``collapsed`` there): whether the run stops,
+    at the first collapse unless ``saturate``, or once the sample top, having been above its
+    start, is back at or below it if ``stop_at_recovery``.  Returns
+    ``(collapse_cycle, positive, stop)`` (the first collapsed cycle or −1, whether z has been
+    above 0)."""
+    if collapsed and collapse_cycle < 0:
+        collapse_cycle = k
+        if not saturate:
+            return collapse_cycle, positive, True
+    if zk > 0.0:
+        positive = True
+    elif stop_at_recovery and positive:
+        return collapse_cycle, positive, True
+    return collapse_cycle, positive, False
+
+
 @numba.njit(cache=True)
 def run_map(
     n_cycles: int,
@@ -57,15 +106,8 @@ def run_map(
     Returns ``(n, h, z, amp, phi, collapse_cycle)``: the arrays hold n + 1 valid samples
     (index k = state after cycle k), collapse_cycle = −1 if no collapse.
     """
-    h = np.empty(n_cycles + 1)
-    z = np.empty(n_cycles + 1)
-    amp = np.empty(n_cycles + 1)
-    phi = np.empty(n_cycles + 1)
-    h[0] = 0.0
-    z[0] = 0.0
-    a0, p0, src, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
-    amp[0] = a0
-    phi[0] = p0
+    samples, ph, src, c0 = _start(n_cycles, sp, static_mode, continuation)
+    h, z, amp, phi = samples
     ratio = period / relaxation_time
     decay = creep_compliance_scalar(period, 1.0, relaxation_time)  # 1 − exp(−T/τN), Eq. 9
     step = piezo_velocity * period
@@ -75,7 +117,6 @@ def run_map(
         return 0, h, z, amp, phi, 0
     positive = False
     n = n_cycles
-    ph = p0
     hk = 0.0
     for k in range(1, n_cycles + 1):
         # src, ph: the source and residence of cycle k, from z_{k-1} (Eq. 12)
@@ -93,14 +134,10 @@ def run_map(
         a, ph, src, col = evaluate_source(zk, hk, sp, static_mode, continuation)
         amp[k] = a
         phi[k] = ph
-        if col and collapse_cycle < 0:
-            collapse_cycle = k
-            if not saturate:
-                n = k
-                break
-        if zk > 0.0:
-            positive = True
-        elif stop_at_recovery and positive:
+        collapse_cycle, positive, stop = _stops(
+            k, zk, col, collapse_cycle, positive, stop_at_recovery, saturate
+        )
+        if stop:
             n = k
             break
     return n, h, z, amp, phi, collapse_cycle
@@ -134,22 +171,15 @@ def run_map_spectrum(
     are the same to the bit (a test checks it).
     """
     m = weights.shape[0]
-    h = np.empty(n_cycles + 1)
-    z = np.empty(n_cycles + 1)
-    amp = np.empty(n_cycles + 1)
-    phi = np.empty(n_cycles + 1)
     hi = np.zeros(m)
     ratio = np.empty(m)
     decay = np.empty(m)
     for i in range(m):
         ratio[i] = period / times[i]
         decay[i] = creep_compliance_scalar(period, 1.0, times[i])  # Eq. 9's shape
-    a0, p0, src, c0 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
     # the glassy jump at t = 0+ is carried by cycle 1 (the map samples after each cycle)
-    h[0] = 0.0
-    z[0] = 0.0
-    amp[0] = a0
-    phi[0] = p0
+    samples, ph, src, c0 = _start(n_cycles, sp, static_mode, continuation)
+    h, z, amp, phi = samples
     step = piezo_velocity * period
     tiny = 1e-20 * sp[SP_FREE_AMPLITUDE]
     collapse_cycle = -1
@@ -157,7 +187,6 @@ def run_map_spectrum(
         return 0, h, z, amp, phi, 0
     positive = False
     n = n_cycles
-    ph = p0
     for k in range(1, n_cycles + 1):
         hk = glassy_weight * src
         for i in range(m):
@@ -179,14 +208,10 @@ def run_map_spectrum(
         a, ph, src, col = evaluate_source(zk, hk, sp, static_mode, continuation)
         amp[k] = a
         phi[k] = ph
-        if col and collapse_cycle < 0:
-            collapse_cycle = k
-            if not saturate:
-                n = k
-                break
-        if zk > 0.0:
-            positive = True
-        elif stop_at_recovery and positive:
+        collapse_cycle, positive, stop = _stops(
+            k, zk, col, collapse_cycle, positive, stop_at_recovery, saturate
+        )
+        if stop:
             n = k
             break
     return n, h, z, amp, phi, collapse_cycle

@@ -31,6 +31,10 @@ from tapgrowth.physics.residence import (
     residence_fraction_linear_scalar,
     residence_fraction_scalar,
 )
+from tapgrowth.physics.rheology import (
+    cylinder_compliance_factor,
+    cylinder_compliance_factor_scalar,
+)
 
 __all__ = [
     "CONTINUATIONS",
@@ -67,7 +71,7 @@ def _gain(h: float, sp: np.ndarray) -> float:  # pragma: no cover - compiled
     if sp[SP_DERJAGUIN_RADIUS] > 0.0:
         gain = gain * derjaguin_factor_scalar(h, sp[SP_DERJAGUIN_RADIUS], sp[SP_DERJAGUIN_DIAMETER])
     if sp[SP_CYLINDER_DIAMETER] > 0.0:
-        gain = gain * (1.0 + h / sp[SP_CYLINDER_DIAMETER])
+        gain = gain * cylinder_compliance_factor_scalar(h, sp[SP_CYLINDER_DIAMETER])
     return float(gain)
 
 
@@ -87,7 +91,8 @@ def evaluate_source(
     ``gain`` is J0·F_ext [m] for the rectangular/linearized force and J0 [m/N] for the exact
     one; a positive Derjaguin radius R multiplies the force by
     :func:`tapgrowth.physics.derjaguin_factor_scalar` (h, R, Φ); a positive cylinder diameter
-    Φ multiplies the compliance by 1 + h/Φ (:func:`cylinder_compliance_factor`).  Past the
+    Φ multiplies the compliance by 1 + h/Φ
+    (:func:`tapgrowth.physics.cylinder_compliance_factor_scalar`).  Past the
     collapse the residence is 1 (τ_res = T) and the amplitude is clamped at its collapse
     value, so that a caller that goes on (``on_collapse="saturate"``) gets finite numbers.
     """
@@ -145,11 +150,3 @@ def pack_source(
     )
     sp[SP_CYLINDER_DIAMETER] = cylinder_diameter
     return sp
-
-
-def cylinder_compliance_factor(height: float, diameter: float) -> float:
-    """The compliance of a cylindrical protuberance of height h and diameter Φ relative to the
-    local contact's 1/(GΦ) (Eq. 8), Sec. IV: the contact and the column in series,
-    1/(GΦ) + h/(GΦ²) = (1 + h/Φ)/(GΦ).  It goes from 1/(GΦ) (h ≪ Φ) to h/(GΦ²) (h ≫ Φ, the
-    column of :func:`tapgrowth.physics.cylinder_stiffness`), the two terms equal at h = Φ."""
-    return 1.0 + height / diameter

@@ -7,9 +7,10 @@ checks).  tests/physics/test_scalar_forms.py checks every ``*_scalar`` of ``__al
 its array form.
 
 Where a kernel needs a formula in its own units, it calls a ``*_prescaled_scalar`` of the
-module (:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar`, its derivative, and
-:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`), written in the operation order
-the kernel uses so that its results keep their bits.  Eq. 4 has one such form, which the SI
+module (:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar`, its derivative,
+:func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar` and the JKR load, its adhesive
+part and indentation, ``jkr_*_prescaled_scalar``), written in the operation order the kernel
+uses so that its results keep their bits.  Eq. 4 has one such form, which the SI
 scalar calls; the Hertz term and the Appendix's P
 (:func:`~tapgrowth.physics.residence.linear_static_height_scalar` against J_0 F_ext times
 Eq. 15) round differently in their two uses, so both spellings are kept, each docstring says
@@ -28,6 +29,10 @@ from tapgrowth.physics.forces import (
     derjaguin_factor_scalar,
     dmt_contact_force,
     dmt_contact_force_scalar,
+    jkr_indentation,
+    jkr_indentation_scalar,
+    jkr_load,
+    jkr_load_scalar,
     vdw_force,
     vdw_force_scalar,
     vdw_force_time,
@@ -57,6 +62,8 @@ from tapgrowth.physics.rheology import (
     compliance_from_modulus,
     creep_compliance,
     creep_compliance_scalar,
+    cylinder_compliance_factor,
+    cylinder_compliance_factor_scalar,
     cylinder_stiffness,
     hereditary_height,
     modulus_from_product,
@@ -73,6 +80,8 @@ __all__ = [
     "creep_compliance_scalar",
     "cycle_average_force",
     "cycle_average_force_scalar",
+    "cylinder_compliance_factor",
+    "cylinder_compliance_factor_scalar",
     "cylinder_stiffness",
     "derjaguin_factor",
     "derjaguin_factor_linear",
@@ -88,6 +97,10 @@ __all__ = [
     "free_phase",
     "free_phase_scalar",
     "hereditary_height",
+    "jkr_indentation",
+    "jkr_indentation_scalar",
+    "jkr_load",
+    "jkr_load_scalar",
     "linear_static_height",
     "linear_static_height_scalar",
     "modulus_from_product",

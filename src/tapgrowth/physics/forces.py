@@ -1,4 +1,4 @@
-"""Tip-sample forces: van der Waals (Eqs. 4-5), its exact cycle average, DMT contact,
+"""Tip-sample forces: van der Waals (Eqs. 4-5), its exact cycle average, DMT and JKR contacts,
 and the Derjaguin sphere-sphere correction of Sec. IV.
 
 Sign convention: the functions of the paper return the *magnitude* of the attractive force
@@ -8,6 +8,7 @@ Sign convention: the functions of the paper return the *magnitude* of the attrac
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -23,6 +24,13 @@ __all__ = [
     "dmt_contact_force",
     "dmt_contact_force_scalar",
     "hertz_force_prescaled_scalar",
+    "jkr_adhesion_prescaled_scalar",
+    "jkr_indentation",
+    "jkr_indentation_prescaled_scalar",
+    "jkr_indentation_scalar",
+    "jkr_load",
+    "jkr_load_prescaled_scalar",
+    "jkr_load_scalar",
     "vdw_force",
     "vdw_force_derivative_prescaled_scalar",
     "vdw_force_prescaled_scalar",
@@ -267,6 +275,117 @@ def dmt_contact_force(
         float(tip_radius),
         float(hamaker_constant),
         float(contact_distance),
+    )
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def jkr_adhesion_prescaled_scalar(contact_radius: float, adhesion: float) -> float:
+    """The adhesive term of the JKR load, −c a^{3/2} with c = sqrt(6π W K) (K = (4/3)E*),
+    evaluated as −c (a √a): the attractive part of :func:`jkr_load_prescaled_scalar` (Johnson,
+    Kendall, Roberts, Proc. R. Soc. Lond. A 324, 301 (1971); Maugis, *Contact, Adhesion and
+    Rupture of Elastic Solids*, Springer 2000, Eq. 4.147), c in the caller's units."""
+    return -adhesion * (contact_radius * math.sqrt(contact_radius))
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def jkr_load_prescaled_scalar(contact_radius: float, stiffness: float, adhesion: float) -> float:
+    """The JKR load at contact radius a: F = k a³ − c a^{3/2} with k = K/R, c = sqrt(6π W K),
+    K = (4/3)E* (JKR 1971; Maugis 2000, Eq. 4.147), k and c in the caller's units: the
+    time-domain law :func:`tapgrowth.dynamics.forces.tip_force` passes its scaled
+    coefficients, the SI :func:`jkr_load_scalar` K/R and sqrt(6πWK).  The one place the JKR
+    load is written; F is minimal, −(3/2)πWR (the pull-off force), at a³ = (3/2)πWR²/K."""
+    return stiffness * (contact_radius * contact_radius * contact_radius) + (
+        jkr_adhesion_prescaled_scalar(contact_radius, adhesion)
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jkr_indentation_prescaled_scalar(
+    contact_radius: float, tip_radius: float, adhesion_length: float
+) -> float:
+    """The JKR indentation at contact radius a: δ = a²/R − c₃ √a, given c₃R as
+    ``adhesion_length`` [length^1.5] with c₃ = (2/3) sqrt(6πW/K) = sqrt(2πW/E*) (JKR 1971;
+    Maugis 2000, Eq. 4.148), in the caller's units, evaluated as a·a/R − (c₃R)/R·√a.  The
+    time-domain law inverts it (Newton on s = √a of s⁴ − c₃R s − Rδ = 0, in
+    :func:`tapgrowth.dynamics.forces.tip_force`) and locates the end of its stable branch
+    with it (:func:`tapgrowth.dynamics.forces.force_coefficients`)."""
+    return contact_radius * contact_radius / tip_radius - adhesion_length / tip_radius * math.sqrt(
+        contact_radius
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jkr_load_scalar(
+    contact_radius: float, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> float:
+    """The JKR load [N] at contact radius a [m] (E* [Pa], R [m], W [J/m²]):
+    F = K a³/R − sqrt(6πWKa³), K = (4/3)E* (:func:`jkr_load_prescaled_scalar` with k = K/R,
+    c = sqrt(6πWK); array form :func:`jkr_load`)."""
+    k = 4.0 / 3.0 * effective_modulus
+    return jkr_load_prescaled_scalar(
+        contact_radius, k / tip_radius, math.sqrt(6.0 * math.pi * work_of_adhesion * k)
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jkr_indentation_scalar(
+    contact_radius: float, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> float:
+    """The JKR indentation [m] at contact radius a [m]: δ = a²/R − (2/3) sqrt(6πWa/K),
+    K = (4/3)E* (= a²/R − sqrt(2πWa/E*); :func:`jkr_indentation_prescaled_scalar` with
+    c₃R = (2/3) sqrt(6πW/K) R; array form :func:`jkr_indentation`)."""
+    k = 4.0 / 3.0 * effective_modulus
+    cr = 2.0 / 3.0 * math.sqrt(6.0 * math.pi * work_of_adhesion / k) * tip_radius
+    return jkr_indentation_prescaled_scalar(contact_radius, tip_radius, cr)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _jkr_load_u(
+    contact_radius: float, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> float:  # pragma: no cover - compiled
+    return jkr_load_scalar(contact_radius, effective_modulus, tip_radius, work_of_adhesion)
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _jkr_indentation_u(
+    contact_radius: float, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> float:  # pragma: no cover - compiled
+    return jkr_indentation_scalar(contact_radius, effective_modulus, tip_radius, work_of_adhesion)
+
+
+def _jkr_checked(contact_radius: ArrayLike, effective_modulus: float, tip_radius: float) -> Any:
+    a = np.asarray(contact_radius, dtype=float)
+    if np.any(a < 0.0) or not effective_modulus > 0.0 or not tip_radius > 0.0:
+        from tapgrowth.errors import DomainError
+
+        raise DomainError(
+            "jkr: the contact radius must be >= 0 and E*, R > 0 "
+            f"(got E* = {effective_modulus!r} Pa, R = {tip_radius!r} m)"
+        )
+    return a
+
+
+def jkr_load(
+    contact_radius: ArrayLike, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> NDArray[np.float64]:
+    """The JKR load [N] at contact radius a ≥ 0 [m]: F = K a³/R − sqrt(6πWKa³), K = (4/3)E*
+    (Johnson, Kendall, Roberts 1971; Maugis 2000, Eq. 4.147); W = 0 gives Hertz, K a³/R.
+    The array form of :func:`jkr_load_scalar`."""
+    a = _jkr_checked(contact_radius, effective_modulus, tip_radius)
+    return _jkr_load_u(  # type: ignore[no-any-return]
+        a, float(effective_modulus), float(tip_radius), float(work_of_adhesion)
+    )
+
+
+def jkr_indentation(
+    contact_radius: ArrayLike, effective_modulus: float, tip_radius: float, work_of_adhesion: float
+) -> NDArray[np.float64]:
+    """The JKR indentation [m] at contact radius a ≥ 0 [m]: δ = a²/R − (2/3) sqrt(6πWa/K),
+    K = (4/3)E* (Maugis 2000, Eq. 4.148); W = 0 gives Hertz, a²/R.  The array form of
+    :func:`jkr_indentation_scalar`."""
+    a = _jkr_checked(contact_radius, effective_modulus, tip_radius)
+    return _jkr_indentation_u(  # type: ignore[no-any-return]
+        a, float(effective_modulus), float(tip_radius), float(work_of_adhesion)
     )
 
 

@@ -13,6 +13,8 @@ __all__ = [
     "compliance_from_modulus",
     "creep_compliance",
     "creep_compliance_scalar",
+    "cylinder_compliance_factor",
+    "cylinder_compliance_factor_scalar",
     "cylinder_stiffness",
     "hereditary_height",
     "modulus_from_product",
@@ -54,6 +56,37 @@ def cylinder_stiffness(
     with np.errstate(divide="ignore"):
         tall = modulus * diameter**2 / h
     return {"short": np.full(h.shape, modulus * diameter), "tall": tall}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cylinder_compliance_factor_scalar(height: float, diameter: float) -> float:
+    """The compliance of a cylindrical protuberance of height h and diameter Φ relative to the
+    local contact's 1/(GΦ) (Eq. 8), Sec. IV: the contact and the column in series,
+    1/(GΦ) + h/(GΦ²) = (1 + h/Φ)/(GΦ), so the factor is 1 + h/Φ [1] (array form
+    :func:`cylinder_compliance_factor`).  It goes from 1 (h ≪ Φ, the contact's 1/(GΦ)) to h/Φ
+    (h ≫ Φ, the column h/(GΦ²) of :func:`cylinder_stiffness`'s ``"tall"``), the two terms
+    equal at h = Φ.  The growth models' source multiplies J0 by it
+    (``stiffness="cylinder"``)."""
+    return 1.0 + height / diameter
+
+
+@numba.vectorize(cache=True)  # type: ignore[untyped-decorator, no-untyped-call]
+def _cylinder_compliance_factor_u(
+    height: float, diameter: float
+) -> float:  # pragma: no cover - compiled
+    return cylinder_compliance_factor_scalar(height, diameter)
+
+
+def cylinder_compliance_factor(height: ArrayLike, diameter: float) -> NDArray[np.float64]:
+    """The cylinder's compliance factor 1 + h/Φ [1] of Sec. IV at heights h [m] for a column
+    of diameter Φ [m] (> 0): the array form of :func:`cylinder_compliance_factor_scalar`."""
+    if not diameter > 0.0:
+        from tapgrowth.errors import DomainError
+
+        raise DomainError(f"cylinder_compliance_factor: diameter = {diameter!r} m must be > 0")
+    return _cylinder_compliance_factor_u(  # type: ignore[no-any-return]
+        np.asarray(height, dtype=float), float(diameter)
+    )
 
 
 @numba.njit(cache=True, error_model="numpy")
