@@ -101,12 +101,15 @@ def test_cylinder_factor_against_the_series_compliances() -> None:
 
 
 _E = st.floats(1e6, 1e11)
-_W = st.floats(0.0, 1.0)
+# none or a physical work of adhesion (a subnormal W, or a subnormal a³, carries fewer bits
+# than either spelling's result: no relative bound holds there)
+_W = st.one_of(st.just(0.0), st.floats(1e-6, 1.0))
+_A = st.one_of(st.just(0.0), st.floats(1e-15, 50e-9))
 _RADIUS = st.floats(1e-9, 100e-9)
 
 
 @settings(deadline=None, max_examples=200)
-@given(a=st.floats(0.0, 50e-9), e=_E, r=_RADIUS, w=_W)
+@given(a=_A, e=_E, r=_RADIUS, w=_W)
 def test_jkr_scalars_against_the_e_star_form(a: float, e: float, r: float, w: float) -> None:
     """F = 4E*a³/(3R) − sqrt(8πWE*a³), δ = a²/R − sqrt(2πWa/E*) (the E* form of Maugis'
     Eqs. 4.147-4.148, written independently of K = 4E*/3) against the SI scalars."""
