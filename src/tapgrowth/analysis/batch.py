@@ -359,7 +359,26 @@ def _fit_kind(options: Mapping[str, Any]) -> tuple[str, bool]:
 
 
 #: options of a fit batch that are not options of the fit itself
-_RUN_OPTIONS = ("model", "method", "mcmc", "profile")
+_RUN_OPTIONS = ("model", "method", "mcmc", "profile", "spectrum")
+
+
+def check_spectrum_option(options: Mapping[str, Any]) -> None:
+    """Raise :class:`ParameterError` when a fit batch's ``spectrum`` option (a creep-spectrum
+    shape, :class:`tapgrowth.materials.CreepSpectrum`) is given with a model that takes none,
+    or is not a solid spectrum."""
+    shape = options.get("spectrum")
+    if shape is None:
+        return
+    from tapgrowth.analysis.fit_models import spectrum_models, spectrum_shape, takes_spectrum
+
+    model = str(options.get("model", "a11"))
+    if not takes_spectrum(model):
+        raise ParameterError(
+            f"spectrum: model {model} takes no creep-spectrum shape (models that do: "
+            f"{', '.join(spectrum_models())})"
+        )
+    with spectrum_shape(shape):  # checks the shape
+        pass
 
 
 def uncertainty_row(
@@ -435,8 +454,11 @@ def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, An
 
     ``options``: keyword arguments of :func:`~tapgrowth.analysis.rates.rate_row` or of
     :func:`~tapgrowth.analysis.fitting.fit_row` (``model``, ``free_amplitude``, ...); a fit
-    also ``method`` (``"mcmc"``: sampled, with ``mcmc`` the sampler's options) and
-    ``profile`` (:func:`uncertainty_row`).
+    also ``method`` (``"mcmc"``: sampled, with ``mcmc`` the sampler's options),
+    ``profile`` (:func:`uncertainty_row`) and ``spectrum`` (a creep-spectrum shape for a
+    model that takes one, kv-spectrum: the fit runs inside
+    :func:`~tapgrowth.analysis.fit_models.spectrum_shape`; a picklable value, so that it
+    reaches process-pool and Dask workers).
     Never raises: bad input (a :class:`~tapgrowth.errors.TapgrowthError` or ``OSError``)
     goes into the row as its reason; any other exception too, marked as a bug with its type
     (:mod:`tapgrowth.analysis.failures`).
@@ -463,16 +485,23 @@ def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, An
         from tapgrowth.analysis.rates import rate_row
 
         row = rate_row(curve, **options)
-    elif method == "leastsq" and not profile:
-        from tapgrowth.analysis.fitting import fit_row
+        return _complete({**row, **where}, kind, model, method, profile)
+    from tapgrowth.analysis.fit_models import spectrum_shape
 
-        opts = {k: v for k, v in options.items() if k not in _RUN_OPTIONS}
-        row = fit_row(curve, model, **opts)
-    else:
-        opts = {k: v for k, v in options.items() if k not in _RUN_OPTIONS}
-        row = uncertainty_row(
-            curve, model, method=method, mcmc=options.get("mcmc"), profile=profile, **opts
-        )
+    opts = {k: v for k, v in options.items() if k not in _RUN_OPTIONS}
+    try:
+        with spectrum_shape(options.get("spectrum")):
+            if method == "leastsq" and not profile:
+                from tapgrowth.analysis.fitting import fit_row
+
+                row = fit_row(curve, model, **opts)
+            else:
+                row = uncertainty_row(
+                    curve, model, method=method, mcmc=options.get("mcmc"), profile=profile, **opts
+                )
+    except Exception as exc:  # a bad shape: the row's reason (run_batch checks it first)
+        reason = failure_reason(exc, str(where["file"]))
+        return failure_row(item, reason, kind, model, method, profile)
     return _complete({**row, **where}, kind, model, method, profile)
 
 
@@ -547,7 +576,8 @@ def _hash_file(path: str) -> str:
 
 def batch_key(plan: BatchPlan, kind: str, options: Mapping[str, Any]) -> str:
     """Identifies a batch for a resumable store: the files' contents, the kind, the options
-    and the items (a changed file or option gives another key)."""
+    and the items (a changed file or option gives another key; a creep-spectrum shape,
+    option ``spectrum``, enters by its exact numbers)."""
     desc = {
         "kind": kind,
         "options": {k: repr(v) for k, v in sorted(options.items())},
@@ -589,15 +619,22 @@ def run_batch(
         raise ParameterError(f"kind = {kind!r}: must be one of {KINDS}")
     model = str(options.get("model", "a11"))
     method, profile = _fit_kind(options) if kind == "fit" else ("leastsq", False)
+    if kind == "fit":
+        check_spectrum_option(options)
     if chunk_size is None and (method == "mcmc" or profile):
         chunk_size = 1  # seconds a curve: one per task balances the workers, stores each row
     point_store = None
     if store is not None:
+        meta: dict[str, Any] = {"what": f"tapgrowth {kind} batch", "files": plan.files}
+        if options.get("spectrum") is not None:
+            from tapgrowth.analysis.fit_models import spectrum_record
+
+            meta["spectrum"] = spectrum_record(options["spectrum"])
         point_store = PointStore(
             store,
             key=batch_key(plan, kind, options),
             n_items=len(plan.items),
-            meta={"what": f"tapgrowth {kind} batch", "files": plan.files},
+            meta=meta,
             overwrite=overwrite,
         )
     func = functools.partial(_row_fn, kind=kind, options=dict(options))

@@ -20,16 +20,23 @@ entry passed to :func:`register_fit_model`; see ``docs/development.md``.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
+import functools
+import hashlib
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.errors import ParameterError
+
+if TYPE_CHECKING:
+    from tapgrowth.materials import CreepSpectrum
 
 __all__ = [
     "FIT_MODELS",
@@ -41,7 +48,12 @@ __all__ = [
     "fit_model_names",
     "fit_models_markdown",
     "register_fit_model",
+    "spectrum_digest",
     "spectrum_fit_model",
+    "spectrum_models",
+    "spectrum_record",
+    "spectrum_shape",
+    "takes_spectrum",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -157,6 +169,12 @@ class FitModel:
         evaluates the sets one by one.
     requires : tuple of str
         What the model needs from the curve and its metadata.
+    spectrum : CreepSpectrum or None
+        The creep-spectrum shape the model uses (a model of :func:`spectrum_fit_model`),
+        None for a model without one.
+    with_spectrum : callable or None
+        ``with_spectrum(shape) -> FitModel``: the same model for another creep-spectrum shape
+        (what :func:`spectrum_shape` uses); None for a model that takes no spectrum.
     """
 
     name: str
@@ -171,6 +189,8 @@ class FitModel:
         "free amplitude A_f",
         "piezo velocity v_p (metadata or time channel)",
     )
+    spectrum: CreepSpectrum | None = None
+    with_spectrum: Callable[[CreepSpectrum], FitModel] | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -230,13 +250,112 @@ def fit_model_names() -> tuple[str, ...]:
 
 
 def fit_model(name: str) -> FitModel:
-    """The registered model ``name`` (:class:`ParameterError` naming the choices otherwise)."""
+    """The registered model ``name`` (:class:`ParameterError` naming the choices otherwise).
+
+    Inside a :func:`spectrum_shape` block a model that takes a creep spectrum
+    (:func:`takes_spectrum`) is returned for the block's shape instead of its registered one.
+    """
     try:
-        return FIT_MODELS[name]
+        model = FIT_MODELS[name]
     except KeyError:
         raise ParameterError(
             f"model = {name!r}: must be one of {', '.join(fit_model_names())}"
         ) from None
+    shape = _SHAPE.get()
+    if shape is not None and model.with_spectrum is not None:
+        return _shaped(model, shape)
+    return model
+
+
+# ---------------------------------------------------------------- a shape for a block of work
+
+#: the creep-spectrum shape of the current :func:`spectrum_shape` block (None: the registry's)
+_SHAPE: contextvars.ContextVar[CreepSpectrum | None] = contextvars.ContextVar(
+    "tapgrowth_fit_spectrum_shape", default=None
+)
+
+
+@functools.lru_cache(maxsize=16)
+def _shaped(model: FitModel, shape: CreepSpectrum) -> FitModel:
+    """``model`` rebuilt for ``shape`` (one build per model and shape)."""
+    assert model.with_spectrum is not None
+    return model.with_spectrum(shape)
+
+
+def takes_spectrum(name: str) -> bool:
+    """Whether the registered model ``name`` takes a creep-spectrum shape (kv-spectrum)."""
+    return fit_model(name).with_spectrum is not None
+
+
+def spectrum_models() -> tuple[str, ...]:
+    """The registered models that take a creep-spectrum shape, in registration order."""
+    return tuple(n for n, m in FIT_MODELS.items() if m.with_spectrum is not None)
+
+
+@contextlib.contextmanager
+def spectrum_shape(shape: CreepSpectrum | None) -> Iterator[None]:
+    """Within the block, every model that takes a creep spectrum (:func:`takes_spectrum`) is
+    fitted with the shape ``shape`` (a :class:`tapgrowth.materials.CreepSpectrum`, any unit;
+    None: the registered shapes): :func:`fit_model` returns it rebuilt with
+    :func:`spectrum_fit_model`, so that every consumer of the registry — fits, posteriors,
+    profiles, comparisons — uses that shape.  The setting is local to the thread (and to the
+    process: a batch passes the shape to its workers in its options, ``spectrum``).
+
+    >>> from tapgrowth.materials import read_creep_file           # doctest: +SKIP
+    >>> with spectrum_shape(read_creep_file("shape.txt")):        # doctest: +SKIP
+    ...     fit_curve(curve, "kv-spectrum")
+    """
+    if shape is not None:
+        _check_shape(shape)
+    token = _SHAPE.set(shape)
+    try:
+        yield
+    finally:
+        _SHAPE.reset(token)
+
+
+def _check_shape(shape: Any) -> None:
+    """ParameterError unless ``shape`` is a solid creep spectrum with an element."""
+    from tapgrowth.materials import CreepSpectrum
+
+    if not isinstance(shape, CreepSpectrum):
+        raise ParameterError(f"shape = {shape!r}: must be a tapgrowth.materials.CreepSpectrum")
+    if shape.fluidity > 0:
+        raise ParameterError(
+            "spectrum: a fluid (a relaxation spectrum with G_e = 0) has no equilibrium "
+            "compliance, the protuberance would flow without bound; give G_e > 0 "
+            "(--equilibrium-modulus)"
+        )
+    if not shape.compliances:
+        raise ParameterError("spectrum: no retardation element (a glassy compliance alone)")
+
+
+def spectrum_record(shape: CreepSpectrum) -> dict[str, Any]:
+    """The shape as a fit result records it (normalised, what reproduces the fit with the
+    fitted amplitude J0·F_ext and time shift τ_N): ``retardation_times_s`` λ_i [s] as given,
+    ``weights`` w_i = J_i/J_e and ``glassy_weight`` w_g = J_g/J_e (w_g + Σ w_i = 1),
+    ``mean_retardation_time_s`` Σ J_i λ_i/Σ J_i [s] (the fitted τ_N multiplies every λ_i by
+    τ_N over it) and ``digest`` (:func:`spectrum_digest`)."""
+    je = shape.equilibrium_compliance
+    total = math.fsum(shape.compliances)
+    mean = math.fsum(j * t for j, t in zip(shape.compliances, shape.times, strict=True)) / total
+    return {
+        "elements": len(shape.times),
+        "retardation_times_s": list(shape.times),
+        "weights": [j / je for j in shape.compliances],
+        "glassy_weight": shape.glassy_compliance / je,
+        "mean_retardation_time_s": mean,
+        "digest": spectrum_digest(shape),
+    }
+
+
+def spectrum_digest(shape: CreepSpectrum) -> str:
+    """A short hash (16 hex digits of SHA-256) of the shape's exact numbers (times,
+    compliances, J_g, φ): two fits with the same digest used the same shape."""
+    text = repr(
+        (tuple(shape.times), tuple(shape.compliances), shape.glassy_compliance, shape.fluidity)
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 # ---------------------------------------------------------------- fit problems
@@ -578,10 +697,7 @@ def spectrum_fit_model(
     log10 a = log10(τ_N/τ_shape)) are free besides d_c and α, so that the fit stays
     identifiable (:class:`tapgrowth.params.SpectrumPolymer`).  Register it with
     :func:`register_fit_model`."""
-    from tapgrowth.materials import CreepSpectrum
-
-    if not isinstance(shape, CreepSpectrum):
-        raise ParameterError(f"shape = {shape!r}: must be a tapgrowth.materials.CreepSpectrum")
+    _check_shape(shape)
 
     def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
         from tapgrowth.growth import simulate
@@ -632,6 +748,8 @@ def spectrum_fit_model(
         parameters,
         z,
         _nonlinear_guess,
+        spectrum=shape,
+        with_spectrum=functools.partial(spectrum_fit_model, name=name, model=model),
     )
 
 
@@ -646,7 +764,8 @@ register_fit_model(
         _default_spectrum_shape(),
         "kv-spectrum",
         "the kv model for a creep spectrum of fixed shape (registered: two equal elements a "
-        "decade apart, a second slow relaxation; spectrum_fit_model builds one from any "
+        "decade apart, a second slow relaxation; tapgrowth fit --prony / --creep-spectrum "
+        "or spectrum_shape give it another, spectrum_fit_model builds one from any "
         "spectrum), z = h − α v_p t",
     )
 )

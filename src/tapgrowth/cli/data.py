@@ -11,6 +11,7 @@ import click
 import numpy as np
 
 from tapgrowth.analysis.fit_models import fit_model_names
+from tapgrowth.cli._spectrum import spectrum_options
 from tapgrowth.cli.common import Quantity, clean_errors, dump_json
 from tapgrowth.cli.sweep import executor_options
 from tapgrowth.errors import DataError, ParameterError
@@ -335,6 +336,86 @@ def _t0(value: str) -> float | str:
         raise click.BadParameter(str(exc), param_hint="--t0") from None
 
 
+def _fit_spectrum(
+    model: str,
+    compare_text: str | None,
+    prony: Path | None,
+    equilibrium_modulus: float,
+    creep_spectrum: Path | None,
+    glassy_compliance: float,
+) -> tuple[Any, dict[str, Any] | None]:
+    """The creep-spectrum shape of ``fit``'s --prony / --creep-spectrum (None when not
+    given) and where it came from; ParameterError for a model that takes no shape."""
+    from tapgrowth.analysis.fit_models import spectrum_models, takes_spectrum
+    from tapgrowth.cli._spectrum import given_spectrum_flags, spectrum_source
+    from tapgrowth.materials import load_spectrum
+
+    flags = given_spectrum_flags(click.get_current_context())
+    if not flags:
+        return None, None
+    models = [m.strip() for m in (compare_text or model).split(",") if m.strip()]
+    if not any(takes_spectrum(m) for m in models):
+        which = f"--compare {','.join(models)}" if compare_text is not None else f"model {model}"
+        raise ParameterError(
+            f"{flags[0]}: {which} takes no creep-spectrum shape (models that do: "
+            f"{', '.join(spectrum_models())})"
+        )
+    if prony is None and creep_spectrum is None:
+        raise ParameterError(f"{flags[0]}: only with --prony or --creep-spectrum")
+    if prony is None and "--equilibrium-modulus" in flags:
+        raise ParameterError("--equilibrium-modulus: only with --prony")
+    if creep_spectrum is None and "--glassy-compliance" in flags:
+        raise ParameterError("--glassy-compliance: only with --creep-spectrum")
+    shape = load_spectrum(prony, equilibrium_modulus, creep_spectrum, glassy_compliance)
+    from tapgrowth.analysis.fit_models import spectrum_shape
+
+    with spectrum_shape(shape):  # a fluid or a glassy part alone: refused here, once
+        pass
+    return shape, spectrum_source(prony, equilibrium_modulus, creep_spectrum, glassy_compliance)
+
+
+def _shape_json(model: str, source: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The ``"spectrum"`` entry of a fit's JSON: the shape ``model`` used (normalised) and
+    its source (a file, or the registered default); None for a model without a shape."""
+    from tapgrowth.analysis.fit_models import fit_model, spectrum_record
+
+    fm = fit_model(model)
+    if fm.spectrum is None:
+        return None
+    return {**spectrum_record(fm.spectrum), "source": source or "registered default"}
+
+
+def _with_spectrum_shape(func: Any) -> Any:
+    """Read ``fit``'s --prony / --creep-spectrum options into a creep-spectrum shape and run
+    the command inside :func:`~tapgrowth.analysis.fit_models.spectrum_shape` of it (given as
+    ``shape`` and ``shape_source``)."""
+    import functools
+
+    @functools.wraps(func)
+    def wrapper(
+        *,
+        prony: Path | None,
+        equilibrium_modulus: float,
+        creep_spectrum: Path | None,
+        glassy_compliance: float,
+        **kwargs: Any,
+    ) -> Any:
+        from tapgrowth.analysis.fit_models import spectrum_shape
+
+        shape, source = _fit_spectrum(
+            kwargs["model"],
+            kwargs.get("compare_text"),
+            prony,
+            equilibrium_modulus,
+            creep_spectrum,
+            glassy_compliance,
+        )
+        with spectrum_shape(shape):
+            return func(**kwargs, shape=shape, shape_source=source)
+
+    return wrapper
+
+
 @click.command("fit", short_help="Fit Eq. A11, A9 or a nonlinear model to retract curves.")
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
 @click.option(
@@ -423,8 +504,10 @@ def _t0(value: str) -> float | str:
     help="compare models on each curve: chi2, AIC, BIC (and WAIC, PSIS-LOO with --method "
     "mcmc), the preferred model",
 )
+@spectrum_options
 @_batch_options
 @clean_errors
+@_with_spectrum_shape
 def fit(
     files: tuple[str, ...],
     model: str,
@@ -452,12 +535,19 @@ def fit(
     prior_items: tuple[str, ...] = (),
     compare_text: str | None = None,
     profile: bool = False,
+    shape: Any = None,
+    shape_source: dict[str, Any] | None = None,
 ) -> None:
     """Fit Eq. A11 / A9 or a nonlinear growth model to the retract segment of each curve.
 
     FILE... are curve files or force-volume maps.  One curve (one file with one curve, or
     --curve): the fit in detail.  More: one row per curve, failures recorded with their
     reason; exit code 2 only when no curve could be fitted.
+
+    --prony FILE (or --creep-spectrum FILE) gives kv-spectrum the creep-spectrum shape of
+    that file instead of its registered one (read as tapgrowth simulate reads it); the fit
+    keeps the shape and varies its amplitude J0·F_ext and time shift τN.  The JSON records
+    the shape used.
     """
     from tapgrowth.analysis.batch import (
         nest_fit_row,
@@ -503,15 +593,18 @@ def fit(
     if compare_text is not None:
         if prior_items or profile:
             raise ParameterError("--compare: not with --prior or --profile (one model each)")
-        _compare(plan, compare_text, options, method, mcmc, as_json, out_dir)
+        _compare(plan, compare_text, options, method, mcmc, as_json, out_dir, shape_source)
         return
+    spectrum_json = _shape_json(model, shape_source)
     curve = single_curve(plan)
     if curve is not None:
         if mcmc is not None:
-            _posterior_one(curve, options, mcmc, as_json, out_dir, profile)
+            _posterior_one(curve, options, mcmc, as_json, out_dir, profile, spectrum_json)
         else:
-            _fit_one(curve, options, as_json, out_dir, profile)
+            _fit_one(curve, options, as_json, out_dir, profile, spectrum_json)
         return
+    if shape is not None:
+        options["spectrum"] = shape  # to the workers, and into the --store key
     if mcmc is not None:
         from tapgrowth.analysis.inference import check_run
 
@@ -537,18 +630,22 @@ def fit(
     written: list[str] = []
     if out_dir is not None:
         written = write_batch_outputs(out_dir, plan, rows, "fit", model, names)
+        if spectrum_json is not None:
+            from tapgrowth.fileio import atomic_write_text
+
+            atomic_write_text(Path(out_dir) / "spectrum.json", dump_json(spectrum_json) + "\n")
+            written.append("spectrum.json")
     n_failed = sum(1 for r in rows if r["status"] != "ok")
     if as_json:
-        click.echo(
-            dump_json(
-                {
-                    "model": model,
-                    "rows": [nest_fit_row(r, model) for r in rows],
-                    "n_curves": len(rows),
-                    "n_failed": n_failed,
-                }
-            )
-        )
+        doc: dict[str, Any] = {
+            "model": model,
+            "rows": [nest_fit_row(r, model) for r in rows],
+            "n_curves": len(rows),
+            "n_failed": n_failed,
+        }
+        if spectrum_json is not None:
+            doc["spectrum"] = spectrum_json
+        click.echo(dump_json(doc))
         return
     if len(rows) <= _MAX_LINES:
         for r in rows:
@@ -630,6 +727,7 @@ def _fit_one(
     as_json: bool,
     out_dir: str | None,
     profile: bool = False,
+    spectrum_json: dict[str, Any] | None = None,
 ) -> None:
     """The single-curve ``fit``: any failure is an error (exit 2)."""
     from tapgrowth.analysis.fitting import fit_curve
@@ -642,6 +740,8 @@ def _fit_one(
     except DataError as exc:
         raise DataError(f"{file}: {exc}" if file not in str(exc) else str(exc)) from None
     d = res.to_json_dict()
+    if spectrum_json is not None:
+        d["spectrum"] = spectrum_json
     ident = None
     if profile:
         from tapgrowth.analysis.identifiability import identifiability
@@ -664,10 +764,22 @@ def _fit_one(
             "fixed" if not v["vary"] else ("± -" if v["stderr"] is None else f"± {v['stderr']:.4g}")
         )
         click.echo(f"  {k:16s} = {v['value']:.6g} {se} {v['unit']}")
+    if spectrum_json is not None:
+        click.echo(_shape_line(spectrum_json))
     if ident is not None:
         _echo_identifiability(ident)
     if out_dir is not None:
         click.echo(f"wrote {out_dir}/fit.csv, fit.json, fit.png")
+
+
+def _shape_line(spectrum_json: dict[str, Any]) -> str:
+    """The text line naming the creep-spectrum shape of a fit."""
+    src = spectrum_json["source"]
+    where = src["file"] if isinstance(src, dict) else src
+    return (
+        f"  creep-spectrum shape: {spectrum_json['elements']} element(s) from {where} "
+        f"(digest {spectrum_json['digest']})"
+    )
 
 
 def _posterior_one(
@@ -677,6 +789,7 @@ def _posterior_one(
     as_json: bool,
     out_dir: str | None,
     profile: bool = False,
+    spectrum_json: dict[str, Any] | None = None,
 ) -> None:
     """The single-curve ``fit --method mcmc``: the posterior, its diagnostics and, with
     ``--out``, the chain, a corner plot and the predictive band."""
@@ -690,6 +803,8 @@ def _posterior_one(
     except DataError as exc:
         raise DataError(f"{file}: {exc}" if file not in str(exc) else str(exc)) from None
     d = post.to_json_dict()
+    if spectrum_json is not None:
+        d["spectrum"] = spectrum_json
     ident = None
     if profile:
         from tapgrowth.analysis.identifiability import identifiability
@@ -718,6 +833,8 @@ def _posterior_one(
             f"R-hat {dg['rhat'][k]:.4f})"
         )
     click.echo(("" if post.converged else "WARNING: ") + post.message)
+    if spectrum_json is not None:
+        click.echo(_shape_line(spectrum_json))
     if ident is not None:
         _echo_identifiability(ident)
     if written:
@@ -744,8 +861,10 @@ def _compare(
     mcmc: dict[str, Any] | None,
     as_json: bool,
     out_dir: str | None,
+    shape_source: dict[str, Any] | None = None,
 ) -> None:
-    """``fit --compare M1,M2,...``: the comparison table of each curve."""
+    """``fit --compare M1,M2,...``: the comparison table of each curve (a model that takes a
+    creep-spectrum shape with the shape of the block it runs in)."""
     from tapgrowth.analysis.batch import require_some_ok
     from tapgrowth.analysis.comparison import COMPARISON_COLUMNS, compare_batch
     from tapgrowth.analysis.fit_models import fit_model
@@ -767,6 +886,7 @@ def _compare(
 
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         atomic_write_text(Path(out_dir) / "compare.csv", table.to_csv(index=False))
+    shapes = {m: j for m in models if (j := _shape_json(m, shape_source)) is not None}
     if as_json:
         by_curve: dict[str, Any] = {}
         for r in rows:
@@ -780,7 +900,10 @@ def _compare(
             entry["models"].append({c: r[c] for c in COMPARISON_COLUMNS})
             if r["preferred"]:
                 entry["preferred"] = r["model"]
-        click.echo(dump_json({"method": method, "curves": list(by_curve.values())}))
+        doc: dict[str, Any] = {"method": method, "curves": list(by_curve.values())}
+        if shapes:
+            doc["spectra"] = shapes
+        click.echo(dump_json(doc))
         return
     crit = "loo" if method == "mcmc" else "aic"
     last: tuple[Any, Any] | None = None
@@ -802,5 +925,7 @@ def _compare(
             f"  AIC {r['aic']:.1f}  BIC {r['bic']:.1f}{extra}  delta {crit} {r['delta']:.1f}"
         )
     click.echo(f"* preferred (lowest {crit.upper()}; within 2: fewest parameters, first listed)")
+    for m, j in shapes.items():
+        click.echo(f"{m}:" + _shape_line(j)[1:])
     if out_dir is not None:
         click.echo(f"wrote {out_dir}/compare.csv")

@@ -11,8 +11,8 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 
+from tapgrowth.cli._spectrum import spectrum_options
 from tapgrowth.cli.common import (
-    Quantity,
     clean_errors,
     dump_json,
     given,
@@ -133,32 +133,7 @@ def model_options(func: F) -> F:
 )
 @model_options
 @parameter_options(GrowthParameters.flat_fields(), aliases=ALIASES, default_text=_DEFAULT_TEXT)
-@click.option(
-    "--prony",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    default=None,
-    help="The polymer's relaxation spectrum (generalized Maxwell): two columns τ_i [s] and "
-    "G_i [Pa], whitespace-separated, # comments; converted exactly to its creep spectrum.",
-)
-@click.option(
-    "--equilibrium-modulus",
-    type=Quantity("Pa"),
-    default=0.0,
-    help="G_e of --prony [Pa] (0: a fluid, which the growth models refuse).  [default: 0]",
-)
-@click.option(
-    "--creep-spectrum",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    default=None,
-    help="The polymer's creep spectrum (generalized Kelvin-Voigt) instead: two columns "
-    "λ_i [s] and J_i [1/Pa].",
-)
-@click.option(
-    "--glassy-compliance",
-    type=Quantity("1/Pa"),
-    default=0.0,
-    help="J_g of --creep-spectrum [1/Pa].  [default: 0]",
-)
+@spectrum_options
 @click.option(
     "--wlf",
     default=None,
