@@ -45,8 +45,10 @@ def _min_amplitude(page: Any) -> float:
 
 
 def _move_af(page: Any, presses: int) -> str:
-    """Press → on the A_f slider's handle; wait until the summary shown was computed with the
-    value the slider shows; that value [nm]."""
+    """Press → on the A_f slider's handle; wait until the slider has settled (the same value
+    over half a second: a busy machine delivers the presses late, and a value read between
+    two of them is not the last) and the summary shown was computed with that value; the
+    value [nm]."""
     from tapgrowth.units import parse_quantity
 
     box = page.locator(".tg-slider-free_amplitude input").first
@@ -62,11 +64,14 @@ def _move_af(page: Any, presses: int) -> str:
         if box.input_value() != before:
             break
     shown = ""
-    for _ in range(150):
+    settled = 0
+    for _ in range(200):
         page.wait_for_timeout(100)
-        shown = page.locator(".tg-slider-free_amplitude input").first.input_value()
+        now = page.locator(".tg-slider-free_amplitude input").first.input_value()
         used = page.locator("#summary-table").first.get_attribute("data-free-amplitude")
-        if shown and used and float(used) == parse_quantity(f"{shown}nm", "m"):
+        settled = settled + 1 if now == shown else 0
+        shown = now
+        if settled >= 5 and shown and used and float(used) == parse_quantity(f"{shown}nm", "m"):
             return str(shown)
     raise AssertionError(f"the summary was not redrawn for A_f = {shown} nm")
 
@@ -86,6 +91,12 @@ def test_slider_shows_what_simulate_json_gives(page: Any, app_server: str) -> No
     # "copy as command": the line shown computes the same number
     words = shlex.split(_command(page).split("  #")[0])
     assert words[:2] == ["tapgrowth", "simulate"]
+    from tapgrowth.units import parse_quantity
+
+    given = words[words.index("--free-amplitude") + 1]
+    assert parse_quantity(given, "m") == parse_quantity(f"{shown}nm", "m"), (
+        f"the command shown ({given}) is not the slider's state ({shown} nm)"
+    )
     again = _cli_json([*words[1:], "--json"])
     assert close(_min_amplitude(page), again["summary"]["min_amplitude_m"])
     _shot(page, "explore")
