@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from tapgrowth.analysis.fitting import FitResult
@@ -57,6 +57,7 @@ def _read(path: Path) -> list[dict[str, str]]:
     b=st.floats(-1e-2, 1e-2),
     sig=st.lists(st.floats(0.01, 10.0), min_size=4, max_size=9),
 )
+@example(a=1.0, b=0.0, sig=[7.0, 0.01, 8.0, 8.5])  # polyfit's covariance 1.2e-9 off
 def test_weighted_slope_recovers_a_line_and_matches_numpy(
     a: float, b: float, sig: list[float]
 ) -> None:
@@ -67,15 +68,37 @@ def test_weighted_slope_recovers_a_line_and_matches_numpy(
     assert ws["chi2_constant"] == pytest.approx(
         np.sum((b * (x - np.sum(x / s**2) / np.sum(1 / s**2))) ** 2 / s**2), rel=1e-6, abs=1e-9
     )
-    # the slope's standard error against numpy.polyfit's unscaled covariance (weights 1/σ)
+    # the slope and its standard error against the normal equations solved in exact rational
+    # arithmetic (the inputs' doubles taken exactly), and against numpy.polyfit's unscaled
+    # covariance (weights 1/σ): polyfit solves a least-squares problem whose conditioning
+    # grows with the spread of the weights (σ from 0.01 to 8 put it 1.2e-9 off the exact
+    # value), so it is held to 1e-7 and the exact solution to 1e-12
     noisy = a + b * x + s * np.cos(x)
+    exact_slope, exact_stderr = _exact_weighted_line(x, noisy, s)
+    got = m.weighted_slope(x, noisy, s)
+    assert got["slope_stderr"] == pytest.approx(exact_stderr, rel=1e-12)
+    assert got["slope"] == pytest.approx(exact_slope, rel=1e-9, abs=1e-12 * exact_stderr)
     _, cov = np.polyfit(x, noisy, 1, w=1.0 / s, cov="unscaled")
-    assert m.weighted_slope(x, noisy, s)["slope_stderr"] == pytest.approx(
-        math.sqrt(cov[0, 0]), rel=1e-9
-    )
-    assert m.weighted_slope(x, noisy, s)["slope"] == pytest.approx(
-        np.polyfit(x, noisy, 1, w=1.0 / s)[0], rel=1e-7, abs=1e-9
-    )
+    assert got["slope_stderr"] == pytest.approx(math.sqrt(cov[0, 0]), rel=1e-7)
+    assert got["slope"] == pytest.approx(np.polyfit(x, noisy, 1, w=1.0 / s)[0], rel=1e-7, abs=1e-9)
+
+
+def _exact_weighted_line(x: np.ndarray, y: np.ndarray, sigma: np.ndarray) -> tuple[float, float]:
+    """Slope and standard error of the weighted line (weights 1/σ²) from the normal equations
+    in exact rational arithmetic: b = (S Sxy − Sx Sy)/Δ, σ_b² = S/Δ, Δ = S Sxx − Sx²
+    (Bevington & Robinson Eqs. 6.12 and 6.22, written without the means)."""
+    from fractions import Fraction
+
+    xs = [Fraction(float(v)) for v in x]
+    ys = [Fraction(float(v)) for v in y]
+    ws = [1 / Fraction(float(v)) ** 2 for v in sigma]
+    s0 = sum(ws)
+    sx = sum(w * xi for w, xi in zip(ws, xs, strict=True))
+    sy = sum(w * yi for w, yi in zip(ws, ys, strict=True))
+    sxx = sum(w * xi * xi for w, xi in zip(ws, xs, strict=True))
+    sxy = sum(w * xi * yi for w, xi, yi in zip(ws, xs, ys, strict=True))
+    delta = s0 * sxx - sx * sx
+    return float((s0 * sxy - sx * sy) / delta), math.sqrt(s0 / delta)
 
 
 def test_weighted_slope_refuses_bad_input() -> None:
