@@ -324,6 +324,9 @@ def test_store_made_with_one_shape_is_not_resumed_with_another(
     again = run(*base, *_shape_args(files), "--json")  # the same shape: resumed, the same rows
     assert again.exit_code == 0, again.output
     assert _rows(json.loads(again.output)) == _rows(serial_map)
+    text = run(*base, *_shape_args(files))  # the text names the shape
+    assert text.exit_code == 0, text.output
+    assert f"creep-spectrum shape: 3 element(s) from {files['shape']}" in text.output
     for other in (_shape_args(files, "other"), ()):  # another file's shape, the default shape
         r = run(*base, *other, "--json")
         assert r.exit_code == 2, r.output

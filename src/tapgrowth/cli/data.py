@@ -692,6 +692,8 @@ def fit(
                     f"WARNING: {len(ok) - n_conv} of {len(ok)} posteriors NOT CONVERGED (column "
                     "converged, reason in mcmc_message): run more --steps or a longer --burn"
                 )
+    if spectrum_json is not None:
+        click.echo(_shape_line(spectrum_json).strip())
     if written:
         click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
 
