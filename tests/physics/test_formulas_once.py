@@ -8,6 +8,7 @@ form) and sympy's pull-off force."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -27,8 +28,11 @@ from tapgrowth.errors import DomainError
 from tapgrowth.growth.source import SP_GAIN, evaluate_source, pack_source
 from tapgrowth.params import Tip
 from tapgrowth.physics.forces import (
+    jkr_adhesion_derivative_prescaled_scalar,
     jkr_adhesion_prescaled_scalar,
+    jkr_indentation_derivative_prescaled_scalar,
     jkr_indentation_prescaled_scalar,
+    jkr_load_derivative_prescaled_scalar,
     jkr_load_prescaled_scalar,
 )
 
@@ -149,6 +153,41 @@ def test_jkr_kernel_forms_are_the_si_scalars(a: float, e: float, r: float, w: fl
     assert jkr_load_prescaled_scalar(a, k / r, c2) == physics.jkr_load_scalar(a, e, r, w)
     assert jkr_indentation_prescaled_scalar(a, r, cr) == physics.jkr_indentation_scalar(a, e, r, w)
     assert jkr_load_prescaled_scalar(a, 0.0, c2) == jkr_adhesion_prescaled_scalar(a, c2)
+
+
+@settings(deadline=None, max_examples=100)
+@given(a=st.floats(1e-10, 50e-9), e=_E, r=_RADIUS, w=_W)
+def test_jkr_derivative_forms_are_the_derivatives(a: float, e: float, r: float, w: float) -> None:
+    """dF/da, its adhesive part and dδ/da against central differences of the SI scalars
+    (relative step 1e-6: truncation ~1e-12, round-off ~1e-10 of the terms' sizes)."""
+    k = 4.0 / 3.0 * e
+    c2 = math.sqrt(6.0 * math.pi * w * k)
+    cr = 2.0 / 3.0 * math.sqrt(6.0 * math.pi * w / k) * r
+    eps = 1e-6 * a
+
+    def diff(f: Any) -> float:
+        return float((f(a + eps) - f(a - eps)) / (2.0 * eps))
+
+    load = diff(lambda x: physics.jkr_load_scalar(x, e, r, w))
+    size = 3.0 * k / r * a * a + 1.5 * c2 * math.sqrt(a)
+    assert abs(jkr_load_derivative_prescaled_scalar(a, k / r, c2) - load) <= 1e-8 * size
+    adh = diff(lambda x: jkr_adhesion_prescaled_scalar(x, c2))
+    assert abs(jkr_adhesion_derivative_prescaled_scalar(a, c2) - adh) <= 1e-8 * size
+    ind = diff(lambda x: physics.jkr_indentation_scalar(x, e, r, w))
+    size = 2.0 * a / r + 0.5 * cr / (r * math.sqrt(a))
+    assert abs(jkr_indentation_derivative_prescaled_scalar(a, r, cr) - ind) <= 1e-8 * size
+
+
+def test_jkr_branch_ends_where_the_indentation_turns() -> None:
+    """dδ/da = 0 at a³ = πWR²/(6K), the neck's break (sympy, as in tests/dynamics)."""
+    e, w, r = 1e9, 0.05, 10e-9
+    k = 4.0 / 3.0 * e
+    cr = 2.0 / 3.0 * math.sqrt(6.0 * math.pi * w / k) * r
+    a_end = (math.pi * w * r * r / (6.0 * k)) ** (1.0 / 3.0)
+    assert abs(jkr_indentation_derivative_prescaled_scalar(a_end, r, cr)) <= 1e-14 * (
+        2.0 * a_end / r
+    )
+    assert jkr_indentation_derivative_prescaled_scalar(2.0 * a_end, r, cr) > 0.0
 
 
 def test_jkr_contact_is_the_physics_array_forms() -> None:

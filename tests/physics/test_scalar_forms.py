@@ -130,6 +130,9 @@ _KERNEL_FORMS = {
     "jkr_adhesion_prescaled_scalar",
     "jkr_load_prescaled_scalar",
     "jkr_indentation_prescaled_scalar",
+    "jkr_adhesion_derivative_prescaled_scalar",
+    "jkr_load_derivative_prescaled_scalar",
+    "jkr_indentation_derivative_prescaled_scalar",
 }
 
 

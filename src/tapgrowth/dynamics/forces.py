@@ -42,7 +42,8 @@ the JKR load and indentation are not written here: they are the compiled scalars
 (:func:`~tapgrowth.physics.forces.vdw_force_prescaled_scalar` with the prescaled −c_vdw, the
 force on the tip, and divisor 1;
 :func:`~tapgrowth.physics.forces.hertz_force_prescaled_scalar`;
-:func:`~tapgrowth.physics.forces.jkr_load_prescaled_scalar` and its adhesive part,
+:func:`~tapgrowth.physics.forces.jkr_load_prescaled_scalar` and its adhesive part (and their
+derivatives in a),
 :func:`~tapgrowth.physics.forces.jkr_indentation_prescaled_scalar`, which :func:`_jkr_radius`
 inverts and :func:`force_coefficients` evaluates at the end of the branch; :func:`jkr_contact`
 is their SI array form), in the operation order this law has always used (the same machine
@@ -65,10 +66,13 @@ from tapgrowth.errors import ParameterError
 from tapgrowth.params import Tip
 from tapgrowth.physics.forces import (
     hertz_force_prescaled_scalar,
+    jkr_adhesion_derivative_prescaled_scalar,
     jkr_adhesion_prescaled_scalar,
     jkr_indentation,
+    jkr_indentation_derivative_prescaled_scalar,
     jkr_indentation_prescaled_scalar,
     jkr_load,
+    jkr_load_derivative_prescaled_scalar,
     jkr_load_prescaled_scalar,
     vdw_force_derivative_prescaled_scalar,
     vdw_force_prescaled_scalar,
@@ -218,12 +222,15 @@ def tip_force(
             return fa, fa, 0.0, dfa, dfa
         delta = a0 - d
         a = _jkr_radius(delta, p)
-        s = math.sqrt(a)
         fa = jkr_adhesion_prescaled_scalar(a, p.jkr_c2)
         f = jkr_load_prescaled_scalar(a, p.jkr_k, p.jkr_c2)
-        ddelta = 2.0 * a / p.jkr_r - 0.5 * p.jkr_cr / (p.jkr_r * s) if delta > p.jkr_dmin else 0.0
-        dfa_da = -1.5 * p.jkr_c2 * s
-        df_da = 3.0 * p.jkr_k * (a * a) + dfa_da
+        ddelta = (
+            jkr_indentation_derivative_prescaled_scalar(a, p.jkr_r, p.jkr_cr)
+            if delta > p.jkr_dmin
+            else 0.0
+        )
+        dfa_da = jkr_adhesion_derivative_prescaled_scalar(a, p.jkr_c2)
+        df_da = jkr_load_derivative_prescaled_scalar(a, p.jkr_k, p.jkr_c2)
         df = -df_da / ddelta if ddelta > 0.0 else 0.0
         dfa = -dfa_da / ddelta if ddelta > 0.0 else 0.0
         b = p.visc * math.sqrt(delta) if p.visc > 0.0 and delta > 0.0 else 0.0

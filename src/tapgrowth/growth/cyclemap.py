@@ -74,7 +74,11 @@ def _stops(
     at the first collapse unless ``saturate``, or once the sample top, having been above its
     start, is back at or below it if ``stop_at_recovery``.  Returns
     ``(collapse_cycle, positive, stop)`` (the first collapsed cycle or −1, whether z has been
-    above 0)."""
+    above 0).
+
+    The stop logic of :func:`run_map` and :func:`run_map_spectrum`; the six lines that store a
+    sample stay in each loop: with the sample arrays passed to an inlined helper the map ran
+    8-30 % slower (medians of 1 s map runs, the Kelvin-Voigt reading the most)."""
     if collapsed and collapse_cycle < 0:
         collapse_cycle = k
         if not saturate:

@@ -24,11 +24,14 @@ __all__ = [
     "dmt_contact_force",
     "dmt_contact_force_scalar",
     "hertz_force_prescaled_scalar",
+    "jkr_adhesion_derivative_prescaled_scalar",
     "jkr_adhesion_prescaled_scalar",
     "jkr_indentation",
+    "jkr_indentation_derivative_prescaled_scalar",
     "jkr_indentation_prescaled_scalar",
     "jkr_indentation_scalar",
     "jkr_load",
+    "jkr_load_derivative_prescaled_scalar",
     "jkr_load_prescaled_scalar",
     "jkr_load_scalar",
     "vdw_force",
@@ -311,6 +314,34 @@ def jkr_indentation_prescaled_scalar(
     with it (:func:`tapgrowth.dynamics.forces.force_coefficients`)."""
     return contact_radius * contact_radius / tip_radius - adhesion_length / tip_radius * math.sqrt(
         contact_radius
+    )
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def jkr_adhesion_derivative_prescaled_scalar(contact_radius: float, adhesion: float) -> float:
+    """d/da of :func:`jkr_adhesion_prescaled_scalar`: −(3/2) c √a."""
+    return -1.5 * adhesion * math.sqrt(contact_radius)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def jkr_load_derivative_prescaled_scalar(
+    contact_radius: float, stiffness: float, adhesion: float
+) -> float:
+    """d/da of :func:`jkr_load_prescaled_scalar`: dF/da = 3k a² − (3/2) c √a (the time-domain
+    law's dF/dd = −(dF/da)/(dδ/da), for the Newton solve of the glassy surface)."""
+    return 3.0 * stiffness * (contact_radius * contact_radius) + (
+        jkr_adhesion_derivative_prescaled_scalar(contact_radius, adhesion)
+    )
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def jkr_indentation_derivative_prescaled_scalar(
+    contact_radius: float, tip_radius: float, adhesion_length: float
+) -> float:
+    """d/da of :func:`jkr_indentation_prescaled_scalar`: dδ/da = 2a/R − (c₃R)/(2R√a), zero at
+    the end of the stable branch, a³ = πWR²/(6K) (positive on the branch)."""
+    return 2.0 * contact_radius / tip_radius - 0.5 * adhesion_length / (
+        tip_radius * math.sqrt(contact_radius)
     )
 
 
