@@ -256,6 +256,14 @@ _X_STIFF_ALONE = 2.5  # a lone element without glassy part: RK4's stability limi
 _STIFF_TOL = 2e-8  # the stiff elements' local error per step, relative to h
 _SOLVE_RTOL = 1e-12  # the height's fixed point in the steps, relative
 _SAMPLE_RTOL = 1e-10  # at the cycle samples (outputs only, the state is not changed)
+_CHORD_MIN = 0.05  # the chord 1 − b σ of the height equation is taken as at least this
+_N_LEVELS = _J_MAX - _J_MIN + 1  # the adaptive steps T·2^j
+_SCRATCH = _N_LEVELS  # the coefficient row of a step that is not one of them
+_MAX_SPAN = 1 << _J_MAX  # the most cycles one step spans
+# a step's per-element coefficients of the exact update (`coef[row, kind, i]`)
+_E_FULL, _WC_NEW, _WC_OLD, _E_HALF, _WC_NEW_HALF, _WC_OLD_HALF = range(6)
+# a step's totals (`totals[row, kind]`)
+_B_END, _B_HALF, _ERR_WEIGHT, _N_STIFF = range(4)
 
 
 @numba.njit(cache=True, inline="always")
@@ -270,6 +278,55 @@ def _quadratic_error(x: float) -> float:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
+def _step_coefficients(
+    dt: float,
+    w: np.ndarray,
+    lam: np.ndarray,
+    wg: float,
+    x_stiff: float,
+    row: int,
+    stiff: np.ndarray,
+    coef: np.ndarray,
+    totals: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Fill row ``row`` of the step tables for a step dt: which elements are stiff
+    (dt > ``x_stiff`` λ_i) and their exact-update coefficients over dt and dt/2 — e^{−x},
+    w_i c_new = w_i (1 − (1 − e^{−x})/x) (the source at the end), w_i c_old = w_i ((1 − e^{−x})
+    − c_new) (at the start), x = dt/λ_i — and the totals: the instantaneous weights
+    b = w_g + Σ_stiff w_i c_new over dt and dt/2, the error weight Σ_stiff 4 w_i I(x_i)
+    (:func:`_quadratic_error`) and the number of stiff elements."""
+    b_end = wg
+    b_half = wg
+    err_weight = 0.0
+    n_stiff = 0
+    for i in range(w.shape[0]):
+        x = dt / lam[i]
+        st = x > x_stiff
+        stiff[row, i] = st
+        if not st:
+            continue
+        n_stiff += 1
+        err_weight += 4.0 * w[i] * _quadratic_error(x)
+        e1 = -math.expm1(-x)
+        c_new = 1.0 - e1 / x
+        xh = 0.5 * x
+        e1h = -math.expm1(-xh)
+        c_new_half = 1.0 - e1h / xh
+        coef[row, _E_FULL, i] = math.exp(-x)
+        coef[row, _WC_NEW, i] = w[i] * c_new
+        coef[row, _WC_OLD, i] = w[i] * (e1 - c_new)
+        coef[row, _E_HALF, i] = math.exp(-xh)
+        coef[row, _WC_NEW_HALF, i] = w[i] * c_new_half
+        coef[row, _WC_OLD_HALF, i] = w[i] * (e1h - c_new_half)
+        b_end += w[i] * c_new
+        b_half += w[i] * c_new_half
+    totals[row, _B_END] = b_end
+    totals[row, _B_HALF] = b_half
+    totals[row, _ERR_WEIGHT] = err_weight
+    totals[row, _N_STIFF] = n_stiff
+
+
+@numba.njit(cache=True)
 def _solve_height(
     a_part: float,
     b: float,
@@ -278,37 +335,42 @@ def _solve_height(
     sp: np.ndarray,
     static_mode: int,
     continuation: int,
-    s_guess: float,
+    x0: float,
+    s0: float,
+    g0: float,
     rtol: float,
-) -> tuple[float, float, float, float, bool]:  # pragma: no cover - compiled
-    """The total height h of h = a + b S(h − v_p t, h), and ``(amplitude, residence, S,
-    collapsed)`` of :func:`evaluate_source` there.
+    sigma: float,
+) -> tuple[float, float, float, float, bool, float]:  # pragma: no cover - compiled
+    """The total height h of h = a + b S(h − v_p t, h), ``(amplitude, residence, S,
+    collapsed)`` of :func:`evaluate_source` there, and the slope σ = ∂S/∂h at fixed t.
 
-    ``b = 0`` (no glassy part, no stiff element): h = a, one evaluation.  Otherwise a secant
-    iteration from the guess a + b·S_guess (the fixed-point step giving the second point),
-    to |g| ≤ ``rtol`` |h| (1e-12 in the steps, 1e-10 at the samples: far below the
-    integration's error); if it has not converged in 12
-    steps (a fold of the instantaneous response, b·dS/dh near 1) a bracketed Illinois
-    iteration on [a, hi] (hi found by doubling) takes over.  S ≥ 0, so g(a) = −b S(a) ≤ 0.
+    Called by :func:`_height` when its guess x0 = a + b·S_guess (evaluated: s0 = S there,
+    g0 = g(x0)) is not a root: a chord step x1 = x0 − g0/(1 − b σ) with the slope σ of the
+    previous solves (the caller carries it: the source's slope changes little from one
+    solve to the next, so that one step usually converges), then secant steps, to
+    |g| ≤ ``rtol`` |h|, g(x) = x − a − b S(x − v_p t, x); σ is updated from the last secant
+    pair.  If that has not converged in 12 steps (a fold of the instantaneous response,
+    b σ near 1) a bracketed Illinois iteration on [a, hi] (hi found by doubling) takes over.
+    S ≥ 0, so g(a) = −b S(a) ≤ 0 and the root is ≥ a.
     """
-    if b == 0.0:
-        am, ph, s, col = evaluate_source(a_part - vp * t, a_part, sp, static_mode, continuation)
-        return a_part, am, ph, s, col
-    x0 = a_part + b * s_guess
-    am, ph, s0, col = evaluate_source(x0 - vp * t, x0, sp, static_mode, continuation)
-    g0 = x0 - a_part - b * s0
-    if abs(g0) <= rtol * abs(x0) + 1e-300:
-        return x0, am, ph, s0, col
-    x1 = a_part + b * s0
+    chord = 1.0 - b * sigma
+    if not chord >= _CHORD_MIN:
+        chord = _CHORD_MIN
+    x1 = x0 - g0 / chord
+    if not (x1 >= a_part) or not math.isfinite(x1):
+        x1 = a_part + b * s0  # the fixed-point step: on the root's side
     for _ in range(12):
         am, ph, s1, col = evaluate_source(x1 - vp * t, x1, sp, static_mode, continuation)
         g1 = x1 - a_part - b * s1
+        dx = x1 - x0
+        if abs(dx) > 1e-12 * abs(x1):
+            sigma = (s1 - s0) / dx
         if abs(g1) <= rtol * abs(x1) + 1e-300:
-            return x1, am, ph, s1, col
+            return x1, am, ph, s1, col, sigma
         if g1 == g0:
             break
-        x2 = x1 - g1 * (x1 - x0) / (g1 - g0)
-        x0, g0 = x1, g1
+        x2 = x1 - g1 * dx / (g1 - g0)
+        x0, g0, s0 = x1, g1, s1
         x1 = x2
         if not (x1 >= a_part) or not math.isfinite(x1):
             break
@@ -317,7 +379,7 @@ def _solve_height(
     am, ph, slo, col = evaluate_source(lo - vp * t, lo, sp, static_mode, continuation)
     glo = -b * slo
     if glo == 0.0:
-        return lo, am, ph, slo, col
+        return lo, am, ph, slo, col, sigma
     step = -2.0 * glo
     hi = lo + step
     _, _, shi, _ = evaluate_source(hi - vp * t, hi, sp, static_mode, continuation)
@@ -335,7 +397,7 @@ def _solve_height(
         am, ph, sx, col = evaluate_source(x - vp * t, x, sp, static_mode, continuation)
         gx = x - a_part - b * sx
         if gx == 0.0 or hi - lo <= rtol * abs(x) + 1e-300:
-            return x, am, ph, sx, col
+            return x, am, ph, sx, col, sigma
         if gx < 0.0:
             lo, glo = x, gx
             if side == -1:
@@ -347,7 +409,7 @@ def _solve_height(
                 glo *= 0.5
             side = 1
     am, ph, sx, col = evaluate_source(x - vp * t, x, sp, static_mode, continuation)
-    return x, am, ph, sx, col
+    return x, am, ph, sx, col, sigma
 
 
 @numba.njit(cache=True, inline="always")
@@ -361,12 +423,18 @@ def _height(
     continuation: int,
     s_guess: float,
     rtol: float,
-) -> tuple[float, float, float, float, bool]:  # pragma: no cover - compiled
-    """:func:`_solve_height`, with the common case b = 0 (h = a) inlined."""
+    sigma: float,
+) -> tuple[float, float, float, float, bool, float]:  # pragma: no cover - compiled
+    """:func:`_solve_height` with its first evaluation inlined: b = 0 (h = a), or the guess
+    x0 = a + b·S_guess already a root to ``rtol`` (the common cases)."""
+    x0 = a_part + b * s_guess if b != 0.0 else a_part
+    am, ph, s0, col = evaluate_source(x0 - vp * t, x0, sp, static_mode, continuation)
     if b == 0.0:
-        am, ph, s, col = evaluate_source(a_part - vp * t, a_part, sp, static_mode, continuation)
-        return a_part, am, ph, s, col
-    return _solve_height(a_part, b, t, vp, sp, static_mode, continuation, s_guess, rtol)
+        return x0, am, ph, s0, col, sigma
+    g0 = x0 - a_part - b * s0
+    if abs(g0) <= rtol * abs(x0) + 1e-300:
+        return x0, am, ph, s0, col, sigma
+    return _solve_height(a_part, b, t, vp, sp, static_mode, continuation, x0, s0, g0, rtol, sigma)
 
 
 @numba.njit(cache=True)
@@ -407,6 +475,37 @@ def run_continuous_spectrum(
     the elements' creep rate at 0+ (the glassy jump excluded).
     """
     m = weights.shape[0]
+    vp = piezo_velocity
+    w = weights
+    lam = times
+    wg = glassy_weight
+    # the state at 0+: the glassy part answers at once, and so (to O(λ_i/step)) do the
+    # elements far faster than the shortest step
+    lam_fast = 1e-3 * period * 2.0**_J_MIN
+    if (
+        m == 1
+        and wg == 0.0
+        and w[0] == 1.0
+        and lam[0] >= lam_fast
+        and (1 << _J_MAX) * period <= 2.0 * lam[0]
+    ):
+        # Eq. 9 itself, an element that no step makes stiff: the Kelvin-Voigt model's own
+        # kernel, every operation the same
+        _, _, s00, c00 = evaluate_source(0.0, 0.0, sp, static_mode, continuation)
+        out = run_continuous(
+            n_cycles,
+            steps_per_cycle,
+            period,
+            lam[0],
+            vp,
+            sp,
+            static_mode,
+            continuation,
+            stop_at_recovery,
+            saturate,
+        )
+        rate_kv = 0.0 if c00 else (1.0 * s00 - 0.0) / lam[0]
+        return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], rate_kv
     t = np.zeros(n_cycles + 1)
     h = np.zeros(n_cycles + 1)
     z = np.zeros(n_cycles + 1)
@@ -419,10 +518,6 @@ def run_continuous_spectrum(
         return 0, t, h, z, amp, phi, 0.0, 0, 0.0
     free_amplitude = sp[SP_FREE_AMPLITUDE]
     cutoff = sp[SP_CUTOFF]
-    vp = piezo_velocity
-    w = weights
-    lam = times
-    wg = glassy_weight
     a_c = 0.0 if static_mode == 1 else 0.5 * cutoff
     tiny = 1e-20 * free_amplitude
     adaptive = steps_per_cycle <= 0
@@ -434,28 +529,53 @@ def run_continuous_spectrum(
     k1 = np.zeros(m)
     k2 = np.zeros(m)
     k3 = np.zeros(m)
-    k4 = np.zeros(m)
     y = np.zeros(m)
     rho_el = np.zeros(m)
     j_el = np.zeros(m, dtype=np.int64)  # the largest step exponent that resolves element i
-    q_pow = np.zeros(m)  # e^{-θ x_i} at the cycle samples of a long step
-    q_cyc = np.zeros(m)  # e^{-x_i/mc}: one cycle's decay
-    stiff = np.zeros(m, dtype=np.bool_)
-    e_full = np.zeros(m)  # e^{-x}, x = dt/λ_i
-    c_new = np.zeros(m)  # weight of the source at the end of the step (linear interpolation)
-    c_old = np.zeros(m)  # weight of the source at its start
-    e_half = np.zeros(m)
-    c_new_half = np.zeros(m)
-    c_old_half = np.zeros(m)
-    # the state at 0+: the glassy part answers at once, and so (to O(λ_i/step)) do the
-    # elements far faster than the shortest step
-    lam_fast = 1e-3 * period * 2.0**_J_MIN
+    # the step tables: one row per adaptive step T·2^j (and a scratch row), computed once
+    stiff = np.zeros((_N_LEVELS + 1, m), dtype=np.bool_)
+    coef = np.zeros((_N_LEVELS + 1, 6, m))
+    totals = np.zeros((_N_LEVELS + 1, 4))
+    # the smallest exponent at which element i is stiff (_J_MAX + 1: never), and the
+    # exponent that would resolve a stiff one (ρ = 1/λ_i)
+    j_stiff = np.full(m, _J_MAX + 1, dtype=np.int64)
+    j_slow = np.zeros(m, dtype=np.int64)
+    for i in range(m):
+        r = _RHO_TARGET / (1.0 / lam[i] * period)
+        j_slow[i] = math.floor(math.log2(r)) if r > 0 else _J_MIN
+        for jc in range(_J_MAX, _J_MIN - 1, -1):
+            if period * 2.0**jc > x_stiff * lam[i]:
+                j_stiff[i] = jc
+    if adaptive:
+        for jc in range(_J_MIN, _J_MAX + 1):
+            dtl = (1 << jc) * period if jc > 0 else period / (1 << (-jc))
+            _step_coefficients(dtl, w, lam, wg, x_stiff, jc - _J_MIN, stiff, coef, totals)
+    else:
+        _step_coefficients(
+            period / steps_per_cycle, w, lam, wg, x_stiff, _SCRATCH, stiff, coef, totals
+        )
+    # the samples inside a step of several cycles: e^{−c T/λ_i} (c = 1 … the span) and the
+    # weights of the source at the step's two ends in the exact update over c periods
+    q_c = np.zeros((_MAX_SPAN + 1, m))
+    wn_c = np.zeros((_MAX_SPAN + 1, m))
+    wo_c = np.zeros((_MAX_SPAN + 1, m))
+    for i in range(m):
+        q_cyc = math.exp(-period / lam[i])
+        q = 1.0
+        for ic in range(1, _MAX_SPAN + 1):
+            q *= q_cyc
+            e1t = 1.0 - q
+            cn = 1.0 - e1t * lam[i] / (ic * period)
+            q_c[ic, i] = q
+            wn_c[ic, i] = w[i] * cn
+            wo_c[ic, i] = w[i] * (e1t - cn)
     b0 = wg
     for i in range(m):
         if lam[i] < lam_fast:
             b0 += w[i]
-    htot, _, _, s_cur, _ = _height(
-        0.0, b0, 0.0, vp, sp, static_mode, continuation, 0.0, _SOLVE_RTOL
+    sigma = 0.0  # ∂S/∂h at fixed t, carried from solve to solve (the chord's slope)
+    htot, _, _, s_cur, _, sigma = _height(
+        0.0, b0, 0.0, vp, sp, static_mode, continuation, 0.0, _SOLVE_RTOL, sigma
     )
     sdot = 0.0  # dS/dt over the last step: the guess of the next step's sources
     rate0 = 0.0
@@ -476,13 +596,18 @@ def run_continuous_spectrum(
     n = n_cycles
     finished = False
     while k < n_cycles and not finished:
+        row = _SCRATCH
         if adaptive:
+            row = j - _J_MIN
             if j > 0:
                 mc = 1 << j
                 if mc > n_cycles - k:
                     mc = n_cycles - k
+                    row = _SCRATCH
                 dt = mc * period
                 sub = 1
+                if row == _SCRATCH:
+                    _step_coefficients(dt, w, lam, wg, x_stiff, row, stiff, coef, totals)
             else:
                 mc = 1
                 sub = 1 << (-j)
@@ -491,33 +616,19 @@ def run_continuous_spectrum(
             mc = 1
             sub = steps_per_cycle
             dt = period / sub
-        # the stiff elements of this step and their exact-update coefficients
-        b_end = wg
-        b_half = wg
-        n_stiff = 0
-        err_weight = 0.0  # Σ_stiff w_i 4 I(x_i): the stiff local error per second difference
+        st = stiff[row]
+        cf = coef[row]
+        b_end = totals[row, _B_END]
+        b_half = totals[row, _B_HALF]
+        err_weight = totals[row, _ERR_WEIGHT]
+        n_stiff = totals[row, _N_STIFF]
         for i in range(m):
-            x = dt / lam[i]
-            stiff[i] = x > x_stiff
-            if stiff[i]:
-                n_stiff += 1
-                err_weight += 4.0 * w[i] * _quadratic_error(x)
-                e_full[i] = math.exp(-x)
-                e1 = -math.expm1(-x)
-                c_new[i] = 1.0 - e1 / x
-                c_old[i] = e1 - c_new[i]
-                xh = 0.5 * x
-                e_half[i] = math.exp(-xh)
-                e1h = -math.expm1(-xh)
-                c_new_half[i] = 1.0 - e1h / xh
-                c_old_half[i] = e1h - c_new_half[i]
-                b_end += w[i] * c_new[i]
-                b_half += w[i] * c_new_half[i]
             rho_el[i] = 0.0
         h_start_tot = htot
         s_start = s_cur
         sdot_start = sdot
         t_start = tt
+        sigma_start = sigma
         for i in range(m):
             hs[i] = hi[i]
             fs[i] = f0[i]
@@ -525,18 +636,16 @@ def run_continuous_spectrum(
         e_stiff = 0.0
         for _ in range(sub):
             s_n = s_cur
-            # stage 1: the current state
-            for i in range(m):
-                k1[i] = f0[i]
-            # stage 2
+            # stage 2 (stage 1 is the current state, f0)
             a_part = 0.0
             for i in range(m):
-                if stiff[i]:
-                    a_part += hi[i] * e_half[i] + w[i] * s_n * c_old_half[i]
+                if st[i]:
+                    a_part += hi[i] * cf[_E_HALF, i] + s_n * cf[_WC_OLD_HALF, i]
                 else:
+                    k1[i] = f0[i]
                     y[i] = hi[i] + 0.5 * dt * k1[i]
                     a_part += y[i]
-            _, _, _, s_mid, _ = _height(
+            _, _, _, s_mid, _, sigma = _height(
                 a_part,
                 b_half,
                 tt + 0.5 * dt,
@@ -546,33 +655,39 @@ def run_continuous_spectrum(
                 continuation,
                 s_n + 0.5 * dt * sdot,
                 _SOLVE_RTOL,
+                sigma,
             )
-            for i in range(m):
-                if not stiff[i]:
-                    k2[i] = (w[i] * s_mid - y[i]) / lam[i]
             # stage 3
             a_part = 0.0
             for i in range(m):
-                if stiff[i]:
-                    a_part += hi[i] * e_half[i] + w[i] * s_n * c_old_half[i]
+                if st[i]:
+                    a_part += hi[i] * cf[_E_HALF, i] + s_n * cf[_WC_OLD_HALF, i]
                 else:
+                    k2[i] = (w[i] * s_mid - y[i]) / lam[i]
                     y[i] = hi[i] + 0.5 * dt * k2[i]
                     a_part += y[i]
-            _, _, _, s3, _ = _height(
-                a_part, b_half, tt + 0.5 * dt, vp, sp, static_mode, continuation, s_mid, _SOLVE_RTOL
+            _, _, _, s3, _, sigma = _height(
+                a_part,
+                b_half,
+                tt + 0.5 * dt,
+                vp,
+                sp,
+                static_mode,
+                continuation,
+                s_mid,
+                _SOLVE_RTOL,
+                sigma,
             )
-            for i in range(m):
-                if not stiff[i]:
-                    k3[i] = (w[i] * s3 - y[i]) / lam[i]
             # stage 4
             a_part = 0.0
             for i in range(m):
-                if stiff[i]:
-                    a_part += hi[i] * e_full[i] + w[i] * s_n * c_old[i]
+                if st[i]:
+                    a_part += hi[i] * cf[_E_FULL, i] + s_n * cf[_WC_OLD, i]
                 else:
+                    k3[i] = (w[i] * s3 - y[i]) / lam[i]
                     y[i] = hi[i] + dt * k3[i]
                     a_part += y[i]
-            _, _, _, s4, _ = _height(
+            _, _, _, s4, _, sigma = _height(
                 a_part,
                 b_end,
                 tt + dt,
@@ -582,14 +697,16 @@ def run_continuous_spectrum(
                 continuation,
                 s_n + dt * sdot,
                 _SOLVE_RTOL,
+                sigma,
             )
-            for i in range(m):
-                if not stiff[i]:
-                    k4[i] = (w[i] * s4 - y[i]) / lam[i]
             n_steps += 1
+            # the resolved elements' stiffness estimate, and their RK4 update (implicit in
+            # nothing: the stiff elements' exact update follows the end solve)
             reject_now = False
+            a_part = 0.0
             for i in range(m):
-                if stiff[i]:
+                if st[i]:
+                    a_part += hi[i] * cf[_E_FULL, i] + s_n * cf[_WC_OLD, i]
                     continue
                 d21 = k2[i] - k1[i]
                 if abs(d21) > 1e-10 * (abs(k1[i]) + abs(k2[i])) and abs(d21) > 1e-280:
@@ -600,23 +717,20 @@ def run_continuous_spectrum(
                     rho_el[i] = rho
                 if adaptive and rho * dt > _RHO_REJECT and j > _J_MIN:
                     reject_now = True
+                k4 = (w[i] * s4 - y[i]) / lam[i]
+                hn = hi[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4)
+                if abs(hn) < tiny:
+                    hn = 0.0  # a relaxed protuberance: keep out of denormal arithmetic
+                y[i] = hn
+                a_part += hn
             if reject_now:
                 rejected = True
                 break
-            # the new state: RK4 for the others, the exact update for the stiff elements with
-            # the source interpolated linearly over the step (implicit in its end value)
-            a_part = 0.0
-            for i in range(m):
-                if not stiff[i]:
-                    hi[i] = hi[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-                    if abs(hi[i]) < tiny:
-                        hi[i] = 0.0  # a relaxed protuberance: keep out of denormal arithmetic
-                    a_part += hi[i]
-                else:
-                    a_part += hi[i] * e_full[i] + w[i] * s_n * c_old[i]
+            # the new state: the exact update for the stiff elements with the source
+            # interpolated linearly over the step (implicit in its end value)
             tt = tt + dt
-            htot, _, _, s_cur, _ = _height(
-                a_part, b_end, tt, vp, sp, static_mode, continuation, s4, _SOLVE_RTOL
+            htot, _, _, s_cur, _, sigma = _height(
+                a_part, b_end, tt, vp, sp, static_mode, continuation, s4, _SOLVE_RTOL, sigma
             )
             sdot = (s_cur - s_n) / dt
             if n_stiff > 0:
@@ -627,12 +741,14 @@ def run_continuous_spectrum(
                 if adaptive and err > 3.0 * _STIFF_TOL * (abs(htot) + tiny) and j > _J_MIN:
                     rejected = True
                     break
-                for i in range(m):
-                    if stiff[i]:
-                        hi[i] = hi[i] * e_full[i] + w[i] * (s_n * c_old[i] + s_cur * c_new[i])
-                        if abs(hi[i]) < tiny:
-                            hi[i] = 0.0
             for i in range(m):
+                if st[i]:
+                    hn = hi[i] * cf[_E_FULL, i] + (s_n * cf[_WC_OLD, i] + s_cur * cf[_WC_NEW, i])
+                    if abs(hn) < tiny:
+                        hn = 0.0
+                    hi[i] = hn
+                else:
+                    hi[i] = y[i]
                 f0[i] = (w[i] * s_cur - hi[i]) / lam[i]
         if rejected:
             for i in range(m):
@@ -641,6 +757,7 @@ def run_continuous_spectrum(
             htot = h_start_tot
             s_cur = s_start
             sdot = sdot_start
+            sigma = sigma_start
             tt = t_start
             j -= 1
             continue
@@ -652,6 +769,8 @@ def run_continuous_spectrum(
             if mc == 1:
                 hk = htot
                 tk = tt
+                zk = hk - vp * tk
+                a, p, _, col = evaluate_source(zk, hk, sp, static_mode, continuation)
             else:
                 th = ic / mc
                 h00 = 2 * th**3 - 3 * th**2 + 1
@@ -662,19 +781,12 @@ def run_continuous_spectrum(
                 a_part = 0.0
                 b_th = wg
                 for i in range(m):
-                    if not stiff[i]:
+                    if not st[i]:
                         a_part += h00 * hs[i] + h10 * dt * fs[i] + h01 * hi[i] + h11 * dt * f0[i]
                     else:
-                        if ic == 1:
-                            q_cyc[i] = math.exp(-period / lam[i])
-                            q_pow[i] = q_cyc[i]
-                        else:
-                            q_pow[i] *= q_cyc[i]
-                        e1t = 1.0 - q_pow[i]
-                        cn = 1.0 - e1t * lam[i] / (ic * period)
-                        a_part += hs[i] * q_pow[i] + w[i] * s_start * (e1t - cn)
-                        b_th += w[i] * cn
-                hk, a, p, _, col = _height(
+                        a_part += hs[i] * q_c[ic, i] + s_start * wo_c[ic, i]
+                        b_th += wn_c[ic, i]
+                hk, a, p, _, col, sigma = _height(
                     a_part,
                     b_th,
                     tk,
@@ -684,10 +796,9 @@ def run_continuous_spectrum(
                     continuation,
                     s_start + th * (s_cur - s_start),
                     _SAMPLE_RTOL,
+                    sigma,
                 )
-            zk = hk - vp * tk
-            if mc == 1:
-                a, p, _, col = evaluate_source(zk, hk, sp, static_mode, continuation)
+                zk = hk - vp * tk
             t[kk] = tk
             h[kk] = hk
             z[kk] = zk
@@ -726,18 +837,18 @@ def run_continuous_spectrum(
                 if j_s < j_top:
                     j_top = j_s
             for i in range(m):
-                rho = rho_el[i] if not stiff[i] else 1.0 / lam[i]
-                if rho <= 0.0:
+                if st[i]:
+                    j_el[i] = j_slow[i]
+                elif rho_el[i] <= 0.0:
                     j_el[i] = _J_MAX
                 else:
-                    r = _RHO_TARGET / (rho * period)
+                    r = _RHO_TARGET / (rho_el[i] * period)
                     j_el[i] = math.floor(math.log2(r)) if r > 0 else _J_MIN
             jn = _J_MIN
             for jc in range(j_top, _J_MIN - 1, -1):
-                dtc = period * 2.0**jc
                 ok = True
                 for i in range(m):
-                    if jc > j_el[i] and dtc <= x_stiff * lam[i]:
+                    if jc > j_el[i] and jc < j_stiff[i]:
                         ok = False  # neither resolved nor stiff at that step
                         break
                 if ok:
