@@ -262,8 +262,8 @@ _SCRATCH = _N_LEVELS  # the coefficient row of a step that is not one of them
 _MAX_SPAN = 1 << _J_MAX  # the most cycles one step spans
 # a step's per-element coefficients of the exact update (`coef[row, kind, i]`)
 _E_FULL, _WC_NEW, _WC_OLD, _E_HALF, _WC_NEW_HALF, _WC_OLD_HALF = range(6)
-# a step's totals (`totals[row, kind]`)
-_B_END, _B_HALF, _ERR_WEIGHT, _N_STIFF = range(4)
+# a step's totals over its stiff elements (`totals[row, kind]`)
+_B_END, _B_HALF, _ERR_WEIGHT, _W_OLD, _W_OLD_HALF = range(5)
 
 
 @numba.njit(cache=True, inline="always")
@@ -285,27 +285,46 @@ def _step_coefficients(
     wg: float,
     x_stiff: float,
     row: int,
-    stiff: np.ndarray,
+    order: np.ndarray,
+    n_stiff: np.ndarray,
     coef: np.ndarray,
     totals: np.ndarray,
+    q_c: np.ndarray,
+    wn_c: np.ndarray,
+    wo_c: np.ndarray,
+    wo_s: np.ndarray,
+    wn_s: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """Fill row ``row`` of the step tables for a step dt: which elements are stiff
-    (dt > ``x_stiff`` λ_i) and their exact-update coefficients over dt and dt/2 — e^{−x},
-    w_i c_new = w_i (1 − (1 − e^{−x})/x) (the source at the end), w_i c_old = w_i ((1 − e^{−x})
-    − c_new) (at the start), x = dt/λ_i — and the totals: the instantaneous weights
-    b = w_g + Σ_stiff w_i c_new over dt and dt/2, the error weight Σ_stiff 4 w_i I(x_i)
-    (:func:`_quadratic_error`) and the number of stiff elements."""
+    """Fill row ``row`` of the step tables for a step dt.  ``order[row]``: the stiff
+    elements (dt > ``x_stiff`` λ_i), ``n_stiff[row]`` of them, then the resolved ones; for a
+    stiff one the exact-update coefficients over dt and dt/2: e^{−x}, w_i c_new =
+    w_i (1 − (1 − e^{−x})/x) (the weight of the source at the end), w_i c_old =
+    w_i ((1 − e^{−x}) − c_new) (at the start), x = dt/λ_i.  The totals over the stiff
+    elements: the instantaneous weights b = w_g + Σ w_i c_new over dt and dt/2, the error
+    weight Σ 4 w_i I(x_i) (:func:`_quadratic_error`), Σ w_i c_old over dt and dt/2; and
+    for the cycle samples c = 1 … dt/T inside the step, Σ w_i (e1 − cn) and Σ w_i cn over
+    c periods (``wo_c``, ``wn_c``, from :func:`run_continuous_spectrum`'s tables)."""
+    m = w.shape[0]
     b_end = wg
     b_half = wg
     err_weight = 0.0
-    n_stiff = 0
-    for i in range(w.shape[0]):
+    w_old = 0.0
+    w_old_half = 0.0
+    ns = 0
+    for i in range(m):
         x = dt / lam[i]
-        st = x > x_stiff
-        stiff[row, i] = st
-        if not st:
-            continue
-        n_stiff += 1
+        if x > x_stiff:
+            order[row, ns] = i
+            ns += 1
+    nr = ns
+    for i in range(m):
+        if not dt / lam[i] > x_stiff:
+            order[row, nr] = i
+            nr += 1
+    n_stiff[row] = ns
+    for q in range(ns):
+        i = order[row, q]
+        x = dt / lam[i]
         err_weight += 4.0 * w[i] * _quadratic_error(x)
         e1 = -math.expm1(-x)
         c_new = 1.0 - e1 / x
@@ -320,10 +339,34 @@ def _step_coefficients(
         coef[row, _WC_OLD_HALF, i] = w[i] * (e1h - c_new_half)
         b_end += w[i] * c_new
         b_half += w[i] * c_new_half
+        w_old += coef[row, _WC_OLD, i]
+        w_old_half += coef[row, _WC_OLD_HALF, i]
     totals[row, _B_END] = b_end
     totals[row, _B_HALF] = b_half
     totals[row, _ERR_WEIGHT] = err_weight
-    totals[row, _N_STIFF] = n_stiff
+    totals[row, _W_OLD] = w_old
+    totals[row, _W_OLD_HALF] = w_old_half
+    for ic in range(q_c.shape[0]):
+        so = 0.0
+        sn = 0.0
+        for q in range(ns):
+            i = order[row, q]
+            so += wo_c[ic, i]
+            sn += wn_c[ic, i]
+        wo_s[row, ic] = so
+        wn_s[row, ic] = sn
+
+
+@numba.njit(cache=True, inline="always")
+def _chord_guess(s_prev: float, da: float, b: float, sigma: float) -> float:
+    """The source at the root of h = a + b S after the elements' part a moved by ``da``
+    from a root with source ``s_prev`` at the same time and the same b: linearised,
+    S ≈ S_prev + σ da/(1 − b σ) (σ = ∂S/∂h), at least 0."""
+    chord = 1.0 - b * sigma
+    if not chord >= _CHORD_MIN:
+        chord = _CHORD_MIN
+    g = s_prev + sigma * da / chord
+    return g if g > 0.0 else 0.0
 
 
 @numba.njit(cache=True)
@@ -532,30 +575,8 @@ def run_continuous_spectrum(
     y = np.zeros(m)
     rho_el = np.zeros(m)
     j_el = np.zeros(m, dtype=np.int64)  # the largest step exponent that resolves element i
-    # the step tables: one row per adaptive step T·2^j (and a scratch row), computed once
-    stiff = np.zeros((_N_LEVELS + 1, m), dtype=np.bool_)
-    coef = np.zeros((_N_LEVELS + 1, 6, m))
-    totals = np.zeros((_N_LEVELS + 1, 4))
-    # the smallest exponent at which element i is stiff (_J_MAX + 1: never), and the
-    # exponent that would resolve a stiff one (ρ = 1/λ_i)
-    j_stiff = np.full(m, _J_MAX + 1, dtype=np.int64)
-    j_slow = np.zeros(m, dtype=np.int64)
-    for i in range(m):
-        r = _RHO_TARGET / (1.0 / lam[i] * period)
-        j_slow[i] = math.floor(math.log2(r)) if r > 0 else _J_MIN
-        for jc in range(_J_MAX, _J_MIN - 1, -1):
-            if period * 2.0**jc > x_stiff * lam[i]:
-                j_stiff[i] = jc
-    if adaptive:
-        for jc in range(_J_MIN, _J_MAX + 1):
-            dtl = (1 << jc) * period if jc > 0 else period / (1 << (-jc))
-            _step_coefficients(dtl, w, lam, wg, x_stiff, jc - _J_MIN, stiff, coef, totals)
-    else:
-        _step_coefficients(
-            period / steps_per_cycle, w, lam, wg, x_stiff, _SCRATCH, stiff, coef, totals
-        )
-    # the samples inside a step of several cycles: e^{−c T/λ_i} (c = 1 … the span) and the
-    # weights of the source at the step's two ends in the exact update over c periods
+    # the cycle samples inside a step of several cycles: e^{−c T/λ_i} (c = 1 … the span) and
+    # the weights of the source at the step's two ends in the exact update over c periods
     q_c = np.zeros((_MAX_SPAN + 1, m))
     wn_c = np.zeros((_MAX_SPAN + 1, m))
     wo_c = np.zeros((_MAX_SPAN + 1, m))
@@ -569,6 +590,35 @@ def run_continuous_spectrum(
             q_c[ic, i] = q
             wn_c[ic, i] = w[i] * cn
             wo_c[ic, i] = w[i] * (e1t - cn)
+    # the step tables: one row per adaptive step T·2^j (and a scratch row), computed once
+    order = np.zeros((_N_LEVELS + 1, m), dtype=np.int64)
+    n_stiff = np.zeros(_N_LEVELS + 1, dtype=np.int64)
+    coef = np.zeros((_N_LEVELS + 1, 6, m))
+    totals = np.zeros((_N_LEVELS + 1, 5))
+    wo_s = np.zeros((_N_LEVELS + 1, _MAX_SPAN + 1))
+    wn_s = np.zeros((_N_LEVELS + 1, _MAX_SPAN + 1))
+    if adaptive:
+        for jc in range(_J_MIN, _J_MAX + 1):
+            dtl = (1 << jc) * period if jc > 0 else period / (1 << (-jc))
+            _step_coefficients(
+                dtl, w, lam, wg, x_stiff, jc - _J_MIN, order, n_stiff, coef, totals,
+                q_c, wn_c, wo_c, wo_s, wn_s,
+            )  # fmt: skip
+    else:
+        _step_coefficients(
+            period / steps_per_cycle, w, lam, wg, x_stiff, _SCRATCH, order, n_stiff, coef,
+            totals, q_c, wn_c, wo_c, wo_s, wn_s,
+        )  # fmt: skip
+    # the smallest exponent at which element i is stiff (_J_MAX + 1: never), and the one
+    # that would resolve it as a stiff element's ρ = 1/λ_i
+    j_stiff = np.full(m, _J_MAX + 1, dtype=np.int64)
+    j_slow = np.zeros(m, dtype=np.int64)
+    for i in range(m):
+        r = _RHO_TARGET / (1.0 / lam[i] * period)
+        j_slow[i] = math.floor(math.log2(r)) if r > 0 else _J_MIN
+        for jc in range(_J_MAX, _J_MIN - 1, -1):
+            if period * 2.0**jc > x_stiff * lam[i]:
+                j_stiff[i] = jc
     b0 = wg
     for i in range(m):
         if lam[i] < lam_fast:
@@ -578,6 +628,10 @@ def run_continuous_spectrum(
         0.0, b0, 0.0, vp, sp, static_mode, continuation, 0.0, _SOLVE_RTOL, sigma
     )
     sdot = 0.0  # dS/dt over the last step: the guess of the next step's sources
+    # the offsets of the stage-2 and stage-4 roots from the step's initial source in the two
+    # steps before (their step dt_1, dt_2; 0: none): the guesses of the next ones
+    d2_1 = d2_2 = d4_1 = d4_2 = 0.0
+    dt_1 = dt_2 = 0.0
     rate0 = 0.0
     for i in range(m):
         if lam[i] < lam_fast:
@@ -607,7 +661,10 @@ def run_continuous_spectrum(
                 dt = mc * period
                 sub = 1
                 if row == _SCRATCH:
-                    _step_coefficients(dt, w, lam, wg, x_stiff, row, stiff, coef, totals)
+                    _step_coefficients(
+                        dt, w, lam, wg, x_stiff, row, order, n_stiff, coef, totals,
+                        q_c, wn_c, wo_c, wo_s, wn_s,
+                    )  # fmt: skip
             else:
                 mc = 1
                 sub = 1 << (-j)
@@ -616,12 +673,14 @@ def run_continuous_spectrum(
             mc = 1
             sub = steps_per_cycle
             dt = period / sub
-        st = stiff[row]
+        ns = n_stiff[row]
+        ix = order[row]
         cf = coef[row]
         b_end = totals[row, _B_END]
         b_half = totals[row, _B_HALF]
         err_weight = totals[row, _ERR_WEIGHT]
-        n_stiff = totals[row, _N_STIFF]
+        w_old = totals[row, _W_OLD]
+        w_old_half = totals[row, _W_OLD_HALF]
         for i in range(m):
             rho_el[i] = 0.0
         h_start_tot = htot
@@ -629,6 +688,8 @@ def run_continuous_spectrum(
         sdot_start = sdot
         t_start = tt
         sigma_start = sigma
+        d2_1_start, d2_2_start, d4_1_start, d4_2_start = d2_1, d2_2, d4_1, d4_2
+        dt_1_start, dt_2_start = dt_1, dt_2
         for i in range(m):
             hs[i] = hi[i]
             fs[i] = f0[i]
@@ -636,78 +697,64 @@ def run_continuous_spectrum(
         e_stiff = 0.0
         for _ in range(sub):
             s_n = s_cur
+            # the stiff elements' part over dt/2 and dt (the same at every stage)
+            a_sh = s_n * w_old_half
+            a_sf = s_n * w_old
+            for q in range(ns):
+                i = ix[q]
+                a_sh += hi[i] * cf[_E_HALF, i]
+                a_sf += hi[i] * cf[_E_FULL, i]
             # stage 2 (stage 1 is the current state, f0)
-            a_part = 0.0
-            for i in range(m):
-                if st[i]:
-                    a_part += hi[i] * cf[_E_HALF, i] + s_n * cf[_WC_OLD_HALF, i]
-                else:
-                    k1[i] = f0[i]
-                    y[i] = hi[i] + 0.5 * dt * k1[i]
-                    a_part += y[i]
+            a2 = a_sh
+            for q in range(ns, m):
+                i = ix[q]
+                k1[i] = f0[i]
+                y[i] = hi[i] + 0.5 * dt * k1[i]
+                a2 += y[i]
+            if dt == dt_1 and dt == dt_2:
+                g2 = s_n + (2.0 * d2_1 - d2_2)  # the offsets extrapolated over the steps
+                g4 = s_n + (2.0 * d4_1 - d4_2)
+            elif dt_1 > 0.0:
+                g2 = s_n + d2_1 * (dt / dt_1)
+                g4 = s_n + d4_1 * (dt / dt_1)
+            else:
+                g2 = s_n + 0.5 * dt * sdot
+                g4 = s_n + dt * sdot
             _, _, _, s_mid, _, sigma = _height(
-                a_part,
-                b_half,
-                tt + 0.5 * dt,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-                s_n + 0.5 * dt * sdot,
-                _SOLVE_RTOL,
-                sigma,
-            )
-            # stage 3
-            a_part = 0.0
-            for i in range(m):
-                if st[i]:
-                    a_part += hi[i] * cf[_E_HALF, i] + s_n * cf[_WC_OLD_HALF, i]
-                else:
+                a2, b_half, tt + 0.5 * dt, vp, sp, static_mode, continuation,
+                g2 if g2 > 0.0 else 0.0, _SOLVE_RTOL, sigma,
+            )  # fmt: skip
+            if ns < m:
+                # stage 3, from stage 2's root at the same time
+                a3 = a_sh
+                for q in range(ns, m):
+                    i = ix[q]
                     k2[i] = (w[i] * s_mid - y[i]) / lam[i]
                     y[i] = hi[i] + 0.5 * dt * k2[i]
-                    a_part += y[i]
-            _, _, _, s3, _, sigma = _height(
-                a_part,
-                b_half,
-                tt + 0.5 * dt,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-                s_mid,
-                _SOLVE_RTOL,
-                sigma,
-            )
-            # stage 4
-            a_part = 0.0
-            for i in range(m):
-                if st[i]:
-                    a_part += hi[i] * cf[_E_FULL, i] + s_n * cf[_WC_OLD, i]
-                else:
+                    a3 += y[i]
+                _, _, _, s3, _, sigma = _height(
+                    a3, b_half, tt + 0.5 * dt, vp, sp, static_mode, continuation,
+                    _chord_guess(s_mid, a3 - a2, b_half, sigma), _SOLVE_RTOL, sigma,
+                )  # fmt: skip
+                a4 = a_sf
+                for q in range(ns, m):
+                    i = ix[q]
                     k3[i] = (w[i] * s3 - y[i]) / lam[i]
                     y[i] = hi[i] + dt * k3[i]
-                    a_part += y[i]
-            _, _, _, s4, _, sigma = _height(
-                a_part,
-                b_end,
-                tt + dt,
-                vp,
-                sp,
-                static_mode,
-                continuation,
-                s_n + dt * sdot,
-                _SOLVE_RTOL,
-                sigma,
-            )
+                    a4 += y[i]
+            else:
+                a4 = a_sf  # every element stiff: stage 3 is stage 2
+            # stage 4
+            x4, _, _, s4, _, sigma = _height(
+                a4, b_end, tt + dt, vp, sp, static_mode, continuation,
+                g4 if g4 > 0.0 else 0.0, _SOLVE_RTOL, sigma,
+            )  # fmt: skip
             n_steps += 1
-            # the resolved elements' stiffness estimate, and their RK4 update (implicit in
-            # nothing: the stiff elements' exact update follows the end solve)
+            # the resolved elements: stiffness estimate and RK4 update
             reject_now = False
-            a_part = 0.0
-            for i in range(m):
-                if st[i]:
-                    a_part += hi[i] * cf[_E_FULL, i] + s_n * cf[_WC_OLD, i]
-                    continue
+            a_end = a_sf
+            for q in range(ns, m):
+                i = ix[q]
                 d21 = k2[i] - k1[i]
                 if abs(d21) > 1e-10 * (abs(k1[i]) + abs(k2[i])) and abs(d21) > 1e-280:
                     rho = 2.0 * abs(k3[i] - k2[i]) / (dt * abs(d21))
@@ -722,18 +769,26 @@ def run_continuous_spectrum(
                 if abs(hn) < tiny:
                     hn = 0.0  # a relaxed protuberance: keep out of denormal arithmetic
                 y[i] = hn
-                a_part += hn
+                a_end += hn
             if reject_now:
                 rejected = True
                 break
             # the new state: the exact update for the stiff elements with the source
             # interpolated linearly over the step (implicit in its end value)
             tt = tt + dt
-            htot, _, _, s_cur, _, sigma = _height(
-                a_part, b_end, tt, vp, sp, static_mode, continuation, s4, _SOLVE_RTOL, sigma
-            )
+            if ns < m:
+                htot, _, _, s_cur, _, sigma = _height(
+                    a_end, b_end, tt, vp, sp, static_mode, continuation,
+                    _chord_guess(s4, a_end - a4, b_end, sigma), _SOLVE_RTOL, sigma,
+                )  # fmt: skip
+            else:
+                htot = x4  # every element stiff: the end is stage 4
+                s_cur = s4
             sdot = (s_cur - s_n) / dt
-            if n_stiff > 0:
+            d2_2, d2_1 = d2_1, s_mid - s_n
+            d4_2, d4_1 = d4_1, s4 - s_n
+            dt_2, dt_1 = dt_1, dt
+            if ns > 0:
                 # the linear interpolation's error: half the second difference of the source
                 err = err_weight * abs(s_n - 2.0 * s_mid + s_cur)
                 if err > e_stiff:
@@ -741,14 +796,16 @@ def run_continuous_spectrum(
                 if adaptive and err > 3.0 * _STIFF_TOL * (abs(htot) + tiny) and j > _J_MIN:
                     rejected = True
                     break
+            for q in range(ns):
+                i = ix[q]
+                hn = hi[i] * cf[_E_FULL, i] + (s_n * cf[_WC_OLD, i] + s_cur * cf[_WC_NEW, i])
+                if abs(hn) < tiny:
+                    hn = 0.0
+                hi[i] = hn
+            for q in range(ns, m):
+                i = ix[q]
+                hi[i] = y[i]
             for i in range(m):
-                if st[i]:
-                    hn = hi[i] * cf[_E_FULL, i] + (s_n * cf[_WC_OLD, i] + s_cur * cf[_WC_NEW, i])
-                    if abs(hn) < tiny:
-                        hn = 0.0
-                    hi[i] = hn
-                else:
-                    hi[i] = y[i]
                 f0[i] = (w[i] * s_cur - hi[i]) / lam[i]
         if rejected:
             for i in range(m):
@@ -758,16 +815,20 @@ def run_continuous_spectrum(
             s_cur = s_start
             sdot = sdot_start
             sigma = sigma_start
+            d2_1, d2_2, d4_1, d4_2 = d2_1_start, d2_2_start, d4_1_start, d4_2_start
+            dt_1, dt_2 = dt_1_start, dt_2_start
             tt = t_start
             j -= 1
             continue
         if mc == 1:
             tt = t_start + period  # no drift of the cycle grid
         # --- store the cycle samples
+        s_m2 = s_start  # the source at the two samples before (the guesses' nodes)
+        s_m1 = s_start
         for ic in range(1, mc + 1):
             kk = k + ic
-            if mc == 1:
-                hk = htot
+            if ic == mc:
+                hk = htot  # the step's end: its state
                 tk = tt
                 zk = hk - vp * tk
                 a, p, _, col = evaluate_source(zk, hk, sp, static_mode, continuation)
@@ -778,26 +839,31 @@ def run_continuous_spectrum(
                 h01 = -2 * th**3 + 3 * th**2
                 h11 = th**3 - th**2
                 tk = t_start + ic * period
-                a_part = 0.0
-                b_th = wg
-                for i in range(m):
-                    if not st[i]:
-                        a_part += h00 * hs[i] + h10 * dt * fs[i] + h01 * hi[i] + h11 * dt * f0[i]
-                    else:
-                        a_part += hs[i] * q_c[ic, i] + s_start * wo_c[ic, i]
-                        b_th += wn_c[ic, i]
-                hk, a, p, _, col, sigma = _height(
-                    a_part,
-                    b_th,
-                    tk,
-                    vp,
-                    sp,
-                    static_mode,
-                    continuation,
-                    s_start + th * (s_cur - s_start),
-                    _SAMPLE_RTOL,
-                    sigma,
-                )
+                a_part = s_start * wo_s[row, ic]
+                for q in range(ns):
+                    i = ix[q]
+                    a_part += hs[i] * q_c[ic, i]
+                for q in range(ns, m):
+                    i = ix[q]
+                    a_part += h00 * hs[i] + h10 * dt * fs[i] + h01 * hi[i] + h11 * dt * f0[i]
+                if ic == 1:
+                    s_g = s_start + th * (s_cur - s_start)
+                else:
+                    # the quadratic through the two samples before and the step's end
+                    d = mc - ic
+                    s_g = (
+                        -d / (d + 2.0) * s_m2
+                        + 2.0 * d / (d + 1.0) * s_m1
+                        + 2.0 / ((d + 1.0) * (d + 2.0)) * s_cur
+                    )
+                    if s_g < 0.0:
+                        s_g = 0.0
+                hk, a, p, s_k, col, sigma = _height(
+                    a_part, wg + wn_s[row, ic], tk, vp, sp, static_mode, continuation, s_g,
+                    _SAMPLE_RTOL, sigma,
+                )  # fmt: skip
+                s_m2 = s_m1
+                s_m1 = s_k
                 zk = hk - vp * tk
             t[kk] = tk
             h[kk] = hk
@@ -836,8 +902,9 @@ def run_continuous_spectrum(
                 j_s = j + math.floor(0.5 * math.log2(r))
                 if j_s < j_top:
                     j_top = j_s
-            for i in range(m):
-                if st[i]:
+            for q in range(m):
+                i = ix[q]
+                if q < ns:
                     j_el[i] = j_slow[i]
                 elif rho_el[i] <= 0.0:
                     j_el[i] = _J_MAX
