@@ -8,12 +8,15 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from tapgrowth import GrowthParameters
 from tapgrowth.growth import _common, _n_cycles, simulate
-from tapgrowth.growth.continuous import run_continuous_spectrum
+from tapgrowth.growth.continuous import _height, run_continuous_spectrum
+from tapgrowth.growth.source import SP_GAIN, evaluate_source
 from tapgrowth.materials import CreepSpectrum
 from tapgrowth.params import SpectrumPolymer
 from tapgrowth.physics import residence_fraction
@@ -45,12 +48,12 @@ def _radau(p: GrowthParameters, t_eval: np.ndarray) -> np.ndarray:
         if wg == 0.0:
             return hsum
         g = lambda x: x - hsum - wg * source(x - vp * t)  # noqa: E731
-        return brentq(g, hsum, hsum + wg * s0 + 1e-30, xtol=1e-30, rtol=1e-15)
+        return float(brentq(g, hsum, hsum + wg * s0 + 1e-30, xtol=1e-30, rtol=1e-15))
 
     def rhs(t_us: float, y: np.ndarray) -> np.ndarray:  # h in nm, t in µs
         t, hv = t_us * 1e-6, y * 1e-9
         s = source(height(float(hv.sum()), t) - vp * t)
-        return (wv * s - hv) / lv * 1e-6 / 1e-9
+        return np.asarray((wv * s - hv) / lv * 1e-6 / 1e-9)
 
     sol = solve_ivp(
         rhs,
@@ -173,3 +176,55 @@ def test_spectrum_kv_and_map_agree_to_order_t_over_lambda() -> None:
     lam_min = min(p.polymer.creep_elements()[1])
     ratio = p.cantilever.period / lam_min
     assert np.max(np.abs(a.height[:n] - b.height[:n])) < 2 * ratio * np.max(a.height)
+
+
+@pytest.mark.parametrize(
+    "spectrum",
+    [
+        CreepSpectrum((1.0,), (1.0,), 0.25),  # one element, stiff at the longest steps
+        CreepSpectrum((1.0, 2.0), (1e-5, 3e-4), 0.0),  # two elements, both stiff there
+    ],
+    ids=["one-element-glassy", "two-elements"],
+)
+def test_spectra_stiff_at_every_element_match_radau(spectrum: CreepSpectrum) -> None:
+    """Steps at which every element is stiff take stage 3 from stage 2 and the end from stage
+    4 (the same equations); against Radau as for three elements."""
+    p = _with(P0.replace(free_amplitude=12e-9, duration=2.5e-3), spectrum)
+    r = simulate(p, "kv")
+    ref = _radau(p, r.time[1:])
+    assert np.max(np.abs(r.height[1:] - ref)) < 1e-6 * np.max(ref)
+
+
+_SP = _common(P0.replace(free_amplitude=15e-9), "rectangular", "physical")["sp"]
+_GAIN = float(_SP[SP_GAIN])  # S = J0·F_ext·τ_res/T ≤ J0·F_ext
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    a=st.floats(0.0, 12e-9),
+    b=st.floats(0.01, 0.95),
+    t=st.floats(0.0, 2e-3),
+    guess=st.floats(0.0, _GAIN),
+    sigma=st.floats(-5.0, 50.0),
+    rtol=st.sampled_from([1e-12, 1e-10]),
+)
+def test_height_solve_is_the_root_whatever_the_carried_slope(
+    a: float, b: float, t: float, guess: float, sigma: float, rtol: float
+) -> None:
+    """h = a + b S(h − v_p t) solved from any guess and any carried chord slope σ (a wrong
+    one only costs iterations) is a root, and where the root is unique (one sign change of
+    g(h) = h − a − b S on [a, a + b J0F_ext], which holds every root) it is brentq's."""
+    vp = 2e-6
+    h, _, _, s, _, sig = _height(a, b, t, vp, _SP, 0, 0, guess, rtol, sigma)
+
+    def g(x: float) -> float:
+        return x - a - b * float(evaluate_source(x - vp * t, x, _SP, 0, 0)[2])
+
+    assert s == evaluate_source(h - vp * t, h, _SP, 0, 0)[2]
+    assert abs(h - a - b * s) <= rtol * abs(h) + 1e-300
+    assert math.isfinite(sig)
+    hi = a + b * _GAIN + 1e-18
+    grid = np.array([g(float(x)) for x in np.linspace(a, hi, 2001)])
+    assume(np.count_nonzero(np.diff(np.sign(grid)) != 0) <= 1)
+    ref = brentq(g, a, hi, xtol=1e-30, rtol=1e-15)
+    assert h == pytest.approx(ref, rel=10 * rtol, abs=1e-30)

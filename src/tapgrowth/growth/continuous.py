@@ -26,8 +26,8 @@ A creep spectrum (:func:`run_continuous_spectrum`).  J(t)F_ext = J0F_ext [w_g + 
 (1 − e^{−t/λ_i})] (Tschoegl's generalized Kelvin-Voigt model): Eq. 10 differentiated element
 by element gives λ_i dh_i/dt + h_i = w_i S and h = w_g S + Σ h_i, with S = S(z, h) and
 z = h − v_p t.  The glassy part makes h an algebraic unknown: at every evaluation
-h = a + b S(h − v_p t, h) is solved (secant iteration, bracketed fallback), a the elements'
-part, b the instantaneous weight.  Per step dt, element i is
+h = a + b S(h − v_p t, h) is solved (see the end of this note), a the elements' part, b the
+instantaneous weight.  Per step dt, element i is
 
 * *resolved* when dt ≤ 0.1 λ_i: classical RK4 stages as above;
 * *stiff* otherwise: updated exactly over the step with the source interpolated linearly
@@ -48,11 +48,27 @@ equilibrium with the source, as the glassy part; the adaptive run starts at T/64
 start-up transient of the fast elements).  The order is four in the resolved elements and
 two in their coupling to stiff ones.  A lone element without glassy part (the Kelvin-Voigt
 model) stays resolved up to dt = 2.5 λ (RK4's stability limit is 2.78) and starts at dt = T
-as above: every operation is then that of :func:`run_continuous` and the results are the
-same to the bit (tests/growth/test_spectrum_continuous.py checks it, and the spectrum
-against Radau with the algebraic part solved by brentq).  The sample at t = 0 is the state
-before the tip acts (h = 0); the glassy jump at 0+ shows from the first cycle on, as in the
-map.
+as above; when no step can make it stiff (8T ≤ 2λ) it is run by :func:`run_continuous`
+itself, so that the results are the same to the bit (tests/growth/test_spectrum_continuous.py
+checks it, and the spectrum against Radau with the algebraic part solved by brentq).  The
+sample at t = 0 is the state before the tip acts (h = 0); the glassy jump at 0+ shows from
+the first cycle on, as in the map.
+
+The height equation, h = a + b S, costs one evaluation of the source when its guess
+x0 = a + b S_guess is already a root (|g| ≤ 1e-12 |h| in the steps, 1e-10 at the samples,
+which only report): that first evaluation is inlined, the rest (:func:`_solve_height`) is a
+chord step with the slope σ = ∂S/∂h carried from the previous solves, then secant steps
+(and a bracketed fallback at a fold, b σ near 1).  The guesses: stage 2 and stage 4 from
+the offsets S_stage − S_n of the two steps before, extrapolated linearly over the steps
+(exact for offsets that change linearly from step to step; scaled by the step ratio when
+the step changed); stage 3 and the end of the step linearised from the root at the same
+time and the same b (S_prev + σ Δa/(1 − b σ)); the samples inside a long step from the
+quadratic through the two samples before and the step's end.  When every element is stiff
+the stages' equations repeat (stage 3 is stage 2, the end is stage 4) and are solved once.
+The tolerances are those of the solves, so the guesses change the cost, not the result
+beyond the solves' tolerance.  The exact-update coefficients depend only on the step and
+the element: they are tabulated once per step size T·2^j (and for the samples inside a
+step, per number of cycles).
 """
 
 from __future__ import annotations
