@@ -9,7 +9,8 @@ Prints:
 * the map for a creep spectrum of 1, 3 and 5 elements (plus a glassy part), per cycle
   against the Kelvin-Voigt map;
 * the continuous model for the same spectra (1, 2, 3, 5 elements, with and without a glassy
-  part), per cycle against the Kelvin-Voigt continuous model in the same run;
+  part), per cycle against the Kelvin-Voigt continuous model in the same run, over the 1 s
+  retraction (the tip out of reach for its last 81 %) and over its first 0.1 s (in reach);
 * the continuous model over a 1 s retraction (292 570 cycles), target < 50 ms once compiled,
   against scipy's solve_ivp (LSODA and RK45 at rtol 1e-8, same equation, same samples) with
   the accuracy of each against Radau at rtol 1e-11;
@@ -113,24 +114,33 @@ def main() -> None:
         )
     print()
     # the continuous model for the same spectra, against the Kelvin-Voigt continuous model in
-    # the same run: the per-cycle cost for 1 to 5 elements
-    print(f"{'kv adaptive, creep spectrum':42s} {'median':>10s} {'cycles/s':>12s} {'/KV':>6s}")
-    kv_dt = median_time(lambda: simulate(one_second, "kv", on_collapse="saturate"), r)
-    print(f"{'  Kelvin-Voigt (Eq. 9)':42s} {kv_dt * 1e3:8.2f}ms {n / kv_dt:12.3e} {1.0:6.2f}")
-    for m in (1, 2, 3, 5):
-        for glassy in (0.0, 0.2):
-            spec = CreepSpectrum(tuple([1.0] * m), tuple(10.0 ** np.arange(m, dtype=float)), glassy)
-            pol = SpectrumPolymer(
-                **{
-                    f.name: getattr(one_second.polymer, f.name) for f in dataclasses.fields(Polymer)
-                },
-                spectrum=spec,
-            )
-            pp = dataclasses.replace(one_second, polymer=pol)
-            dt = median_time(lambda pp=pp: simulate(pp, "kv", on_collapse="saturate"), r)
-            label = f"  {m} element(s)" + (" + glassy" if glassy else "")
-            print(f"{label:42s} {dt * 1e3:8.2f}ms {n / dt:12.3e} {dt / kv_dt:6.2f}")
-    print()
+    # the same run: the per-cycle cost for 1 to 5 elements, over the whole second (the tip out
+    # of reach for its last 81 %) and over its first 0.1 s (in reach throughout)
+    for label_run, pr in (
+        ("1 s", one_second),
+        ("first 0.1 s, in reach", one_second.replace(duration=0.1)),
+    ):
+        print(
+            f"{'kv adaptive, creep spectrum, ' + label_run:42s} {'median':>10s} "
+            f"{'cycles/s':>12s} {'/KV':>6s}"
+        )
+        nr = len(simulate(pr, "map").time) - 1
+        kv_dt = median_time(lambda pr=pr: simulate(pr, "kv", on_collapse="saturate"), r)
+        print(f"{'  Kelvin-Voigt (Eq. 9)':42s} {kv_dt * 1e3:8.2f}ms {nr / kv_dt:12.3e} {1.0:6.2f}")
+        for m in (1, 2, 3, 5):
+            for glassy in (0.0, 0.2):
+                spec = CreepSpectrum(
+                    tuple([1.0] * m), tuple(10.0 ** np.arange(m, dtype=float)), glassy
+                )
+                pol = SpectrumPolymer(
+                    **{f.name: getattr(pr.polymer, f.name) for f in dataclasses.fields(Polymer)},
+                    spectrum=spec,
+                )
+                pp = dataclasses.replace(pr, polymer=pol)
+                dt = median_time(lambda pp=pp: simulate(pp, "kv", on_collapse="saturate"), r)
+                label = f"  {m} element(s)" + (" + glassy" if glassy else "")
+                print(f"{label:42s} {dt * 1e3:8.2f}ms {nr / dt:12.3e} {dt / kv_dt:6.2f}")
+        print()
     if args.quick:
         for cont in ("physical", "printed"):
             dt = median_time(lambda c=cont: simulate(one_second, "kv", continuation=c), r)
