@@ -188,9 +188,10 @@ def test_force_volume_map_fit_and_pixel_click(page: Any, app_server: str) -> Non
     # the frame is inside the canvas: a click well inside its upper right part lands on a
     # pixel of the last row or column
     events = page.locator(".tg-map .bk-events").first
-    for _attempt in range(3):
+    for _attempt in range(5):  # a loaded machine may still be laying the plot out
+        box = canvas.bounding_box() or box
         events.click(position={"x": box["width"] * 0.62, "y": box["height"] * 0.2})
-        for _ in range(50):
+        for _ in range(100):
             page.wait_for_timeout(100)
             if page.locator(".tg-curve select").first.input_value() != before:
                 break
