@@ -38,7 +38,7 @@ CTX = FitContext(free_amplitude=AF, piezo_velocity=VP, span=0.01)
 
 
 def test_the_paper_models_are_registered() -> None:
-    assert fit_model_names() == ("a11", "a9", "kv", "map", "kv-spectrum")
+    assert fit_model_names() == ("a11", "a9", "kv", "map", "kv-spectrum", "kv2")
     assert fit_model("kv").names == ("j0_fext", "relaxation_time", "cutoff_distance", "alpha")
     with pytest.raises(ParameterError, match="a11, a9, kv, map"):
         fit_model("bogus")
@@ -60,6 +60,9 @@ def test_every_model_meets_the_contract(name: str) -> None:
     # the model function runs at a point inside the bounds and gives z(0) = 0 (t from t0)
     t = np.linspace(0.0, 2e-3, 7)
     values = {**TRUTH, "j0_fext": 15e-9, "relaxation_time": 143e-6, "cutoff_distance": 3e-9}
+    # the by-element model (kv2): two elements a decade apart sharing kv's J0·F_ext
+    values |= {"j0_fext_1": 7.5e-9, "relaxation_time_1": 45e-6, "j0_fext_2": 7.5e-9}
+    values |= {"relaxation_time_ratio_2": 10.0}
     z = m.z(t, {n: values[n] for n in m.names}, CTX)
     assert z.shape == t.shape and np.all(np.isfinite(z)) and abs(z[0]) < 1e-12
     assert z[3] > 0  # the protuberance grows: z = A_f − A rises after t0

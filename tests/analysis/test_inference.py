@@ -13,7 +13,7 @@ import pytest
 from click.testing import CliRunner, Result
 from scipy.stats import binom
 
-from tapgrowth.analysis.fit_models import fit_model_names
+from tapgrowth.analysis.fit_models import fit_model, fit_model_names
 from tapgrowth.analysis.fitting import fit_problem, model_z
 from tapgrowth.analysis.inference import (
     QUANTILES,
@@ -109,7 +109,8 @@ def test_every_registered_model_samples(model: str) -> None:
     the nonlinear models take ~1 ms a parameter set)."""
     c = a11_curve(5, n_points=120)
     fix = {"cutoff_distance": 3e-9} if model in ("kv", "map") else {}
-    post = sample_posterior(c, model, t0=T0, fix=fix, walkers=8, steps=40, burn=10, seed=2)
+    walkers = max(8, 2 * sum(n not in fix for n in fit_model(model).names))  # emcee: ≥ 2k
+    post = sample_posterior(c, model, t0=T0, fix=fix, walkers=walkers, steps=40, burn=10, seed=2)
     assert post.names == tuple(n for n in post.problem.model.names if n not in fix)
     lo, hi = post.prior[:, 0], post.prior[:, 1]
     assert np.all((post.samples > lo) & (post.samples < hi))

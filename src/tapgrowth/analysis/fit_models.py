@@ -44,6 +44,7 @@ __all__ = [
     "FitModel",
     "FitParameter",
     "FitProblem",
+    "element_fit_model",
     "fit_model",
     "fit_model_names",
     "fit_models_markdown",
@@ -684,6 +685,45 @@ register_fit_model(
 # ---------------------------------------------------------------- a creep spectrum of fixed shape
 
 
+def _spectrum_z(
+    shape: CreepSpectrum,
+    j0_fext: float,
+    relaxation_time: float,
+    cutoff_distance: float,
+    alpha: float,
+    t: FloatArray,
+    ctx: FitContext,
+    model: str,
+) -> FloatArray:
+    """z = h − α v_p t [m] at times ``t`` [s] with h of growth model ``model`` ("kv" or
+    "map", elapsed reading) for a :class:`tapgrowth.params.SpectrumPolymer` of creep shape
+    ``shape`` scaled to equilibrium amplitude ``j0_fext`` (J_e·F_ext [m]) and mean retardation
+    time ``relaxation_time`` [s]; NaN where the values lie outside the parameters' ranges."""
+    from tapgrowth.growth import simulate
+    from tapgrowth.params import GrowthParameters
+
+    span = float(max(np.max(t), 0.0))
+    try:
+        params = GrowthParameters.from_flat_spectrum(
+            shape,
+            material=False,
+            free_amplitude=ctx.free_amplitude,
+            piezo_velocity=ctx.piezo_velocity,
+            j0_fext=j0_fext,
+            relaxation_time=relaxation_time,
+            cutoff_distance=cutoff_distance,
+            duration=max(span, 2.0 * GrowthParameters().cantilever.period),
+        )
+    except ParameterError:  # outside the parameters' ranges: no model value
+        return np.full(np.shape(t), np.nan)
+    opts: dict[str, Any] = {"on_collapse": "saturate"}
+    if model == "map":
+        opts["reading"] = "elapsed"
+    r = simulate(params, model=model, **opts)
+    h = np.interp(t, r.time, r.height)
+    return np.asarray(h - alpha * ctx.piezo_velocity * t, dtype=np.float64)
+
+
 def spectrum_fit_model(
     shape: Any,
     name: str = "kv-spectrum",
@@ -700,29 +740,16 @@ def spectrum_fit_model(
     _check_shape(shape)
 
     def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
-        from tapgrowth.growth import simulate
-        from tapgrowth.params import GrowthParameters
-
-        span = float(max(np.max(t), 0.0))
-        try:
-            params = GrowthParameters.from_flat_spectrum(
-                shape,
-                material=False,
-                free_amplitude=ctx.free_amplitude,
-                piezo_velocity=ctx.piezo_velocity,
-                j0_fext=values["j0_fext"],
-                relaxation_time=values["relaxation_time"],
-                cutoff_distance=values["cutoff_distance"],
-                duration=max(span, 2.0 * GrowthParameters().cantilever.period),
-            )
-        except ParameterError:  # outside the parameters' ranges: no model value
-            return np.full(np.shape(t), np.nan)
-        opts: dict[str, Any] = {"on_collapse": "saturate"}
-        if model == "map":
-            opts["reading"] = "elapsed"
-        r = simulate(params, model=model, **opts)
-        h = np.interp(t, r.time, r.height)
-        return np.asarray(h - values["alpha"] * ctx.piezo_velocity * t, dtype=np.float64)
+        return _spectrum_z(
+            shape,
+            values["j0_fext"],
+            values["relaxation_time"],
+            values["cutoff_distance"],
+            values["alpha"],
+            t,
+            ctx,
+            model,
+        )
 
     z.__doc__ = f"z = h − α v_p t with h of the {model} model for a fixed creep shape [m]."
     amplitude, shift, *rest = _NONLINEAR_PARAMETERS
@@ -769,6 +796,151 @@ register_fit_model(
         "spectrum), z = h − α v_p t",
     )
 )
+
+
+# ---------------------------------------------------------------- a creep spectrum by element
+
+#: ``RATIO_SCALE``: the scale of a ratio of successive retardation times (a decade)
+RATIO_SCALE = 10.0
+
+
+def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> FitModel:
+    """A fit model of growth model ``model`` ("kv", or "map" in its elapsed reading) for a
+    polymer of ``n`` Kelvin-Voigt elements in series, J(t)·F_ext = Σ_i J_i F_ext
+    [1 − e^{−t/λ_i}] (the generalized Kelvin-Voigt creep function, Tschoegl Eq. 3.4-15, no
+    glassy part; Eq. 9 for n = 1), with every element's amplitude and time free: the
+    parameters are ``j0_fext_1 … j0_fext_n`` (J_i·F_ext [m], each bounded and scaled as kv's
+    ``j0_fext``), ``relaxation_time_1`` (λ_1 [s], the fastest element, as kv's
+    ``relaxation_time``), ``relaxation_time_ratio_2 … relaxation_time_ratio_n``
+    (r_i = λ_i/λ_{i−1} ≥ 1 [1]), and kv's ``cutoff_distance`` and ``alpha``.
+
+    Ordering: the model is symmetric under a swap of two elements, so with the times
+    themselves free the likelihood would have n! equal modes (label switching), a profile
+    of one element's time would find the other's optimum, and a sampler's intervals would
+    mix the elements.  The ratios r_i ≥ 1 keep the elements ordered by retardation time
+    inside plain box bounds (what the least-squares fit, the priors of the sampler and the
+    profile scans take): λ_i = λ_1 Π_{k≤i} r_k, element 1 the fastest.  At r_i = 1 the two
+    elements merge into one of amplitude J_{i−1} + J_i (the limit of the creep function).
+    Identifiability: two elements are told apart only when both contribute and their times
+    differ enough (about a decade) within the fitted span; otherwise the second element's
+    amplitude or ratio is not determined (a profile of it is flat down to its bound), and
+    a creep shape known from rheometry is better fitted with :func:`spectrum_fit_model`.
+
+    The growth model is the same as :func:`spectrum_fit_model`'s for the shape
+    (J_i F_ext, λ_i): a :class:`tapgrowth.params.SpectrumPolymer` of amplitude Σ J_i F_ext
+    and mean time Σ J_i λ_i/Σ J_i, which it reproduces.  Starting values: kv's (from the A9
+    start), its amplitude split equally over elements a decade apart centred (in log time)
+    on its τN.  Register it with :func:`register_fit_model` (``kv2``: n = 2 is registered).
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ParameterError(f"n = {n!r}: the number of elements must be an integer ≥ 1")
+    if model not in ("kv", "map"):
+        raise ParameterError(f"model = {model!r}: must be one of kv, map")
+    amplitudes = tuple(f"j0_fext_{i}" for i in range(1, n + 1))
+    ratios = tuple(f"relaxation_time_ratio_{i}" for i in range(2, n + 1))
+
+    def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
+        js = [float(values[a]) for a in amplitudes]
+        lam = [float(values["relaxation_time_1"])]
+        for r in ratios:
+            lam.append(lam[-1] * float(values[r]))
+        shape = _element_shape(js, lam)
+        if shape is None:
+            return np.full(np.shape(t), np.nan)
+        total = math.fsum(shape.compliances)
+        mean = math.fsum(j * x for j, x in zip(shape.compliances, shape.times, strict=True))
+        return _spectrum_z(
+            shape,
+            total,
+            mean / total,
+            values["cutoff_distance"],
+            values["alpha"],
+            t,
+            ctx,
+            model,
+        )
+
+    z.__doc__ = f"z = h − α v_p t with h of the {model} model for {n} free creep elements [m]."
+
+    def guess(
+        t: FloatArray, zz: FloatArray, ctx: FitContext, fix: Mapping[str, float]
+    ) -> dict[str, float]:
+        base = _nonlinear_guess(t, zz, ctx, fix)
+        out = {a: base["j0_fext"] / n for a in amplitudes}
+        out["relaxation_time_1"] = base["relaxation_time"] * 10.0 ** (-(n - 1) / 2.0)
+        out.update({r: RATIO_SCALE for r in ratios})
+        out["cutoff_distance"] = base["cutoff_distance"]
+        out["alpha"] = base["alpha"]
+        return out
+
+    amplitude, shift, *rest = _NONLINEAR_PARAMETERS
+    parameters: list[FitParameter] = []
+    for i in range(1, n + 1):
+        parameters.append(
+            dataclasses.replace(
+                amplitude,
+                name=f"j0_fext_{i}",
+                description=f"J_{i}·F_ext: element {i}'s compliance times F_ext "
+                + ("(element 1: the fastest)" if i == 1 else f"(λ_{i} = r_{i} λ_{i - 1})"),
+                upper=lambda ctx: 0.999 * 10e-6 / n / ctx.free_amplitude,
+                bounds_doc=f"1e-9 A_f … 9.99 µm/{n} (the sum in Polymer.j0_fext's range)",
+            )
+        )
+        if i == 1:
+            parameters.append(
+                dataclasses.replace(
+                    shift,
+                    name="relaxation_time_1",
+                    description="λ_1: the retardation time of element 1, the fastest",
+                )
+            )
+        else:
+            parameters.append(
+                FitParameter(
+                    f"relaxation_time_ratio_{i}",
+                    "",
+                    f"r_{i} = λ_{i}/λ_{i - 1} ≥ 1: element {i}'s retardation time over element "
+                    f"{i - 1}'s (keeps the elements ordered)",
+                    scale=lambda ctx: RATIO_SCALE,
+                    scale_doc="10",
+                    lower=1.0 / RATIO_SCALE,
+                    upper=1e6 / RATIO_SCALE,
+                    bounds_doc="1 … 1e6",
+                    start_clip=(1.01 / RATIO_SCALE, 1e5 / RATIO_SCALE),
+                )
+            )
+    parameters.extend(rest)
+    return FitModel(
+        name or f"{model}{n}",
+        f"the {model} model for a creep spectrum of {n} Kelvin-Voigt element(s), each "
+        "element's amplitude and retardation time free (ordered: λ_i = r_i λ_{i−1}, r_i ≥ 1), "
+        "z = h − α v_p t",
+        "tapgrowth.growth.continuous" if model == "kv" else "Eqs. 12-14",
+        tuple(parameters),
+        z,
+        guess,
+    )
+
+
+def _element_shape(compliances: Sequence[float], times: Sequence[float]) -> CreepSpectrum | None:
+    """The creep spectrum of elements (J_i, λ_i) ordered by λ_i, equal times merged into one
+    element (J_i + J_{i+1}); None when a value is not finite and positive."""
+    from tapgrowth.materials import CreepSpectrum
+
+    js: list[float] = []
+    lam: list[float] = []
+    for j, x in zip(compliances, times, strict=True):
+        if not (math.isfinite(j) and math.isfinite(x) and j > 0 and x > 0):
+            return None
+        if lam and x <= lam[-1]:
+            js[-1] += j
+        else:
+            js.append(j)
+            lam.append(x)
+    return CreepSpectrum(tuple(js), tuple(lam))
+
+
+register_fit_model(element_fit_model(2, "kv", "kv2"))
 
 
 # ---------------------------------------------------------------- docs
