@@ -145,11 +145,13 @@ def _kernel(
     prop: NDArray[np.float64],
     fd: float,
     surf: tuple[float, float, float],
-    gc: NDArray[np.float64],
-    wt: NDArray[np.float64],
-    ea: NDArray[np.float64],
-    ba: NDArray[np.float64],
-    ca: NDArray[np.float64],
+    arm_coef: tuple[
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+    ],
     out: NDArray[np.float64],
 ) -> int:
     """The loop.  ``state`` = [x_1..x_n, v_1..v_n, in_contact, x_b] (in place), ``arms`` the
@@ -158,9 +160,10 @@ def _kernel(
     at the step ends, the tip position z = zc + Σ x_j), ``modes`` rows (Ω, Q, k_1/k_j),
     ``prop`` rows (e^{A_j Δ} row-major, Re C_j, Im C_j) of :func:`mode_propagators`,
     ``surf`` = (c_e, f_a, â0): c_e = 16√R G_e A_f^{1/2}/(3k_1), f_a = HR/(6a0² k_1 A_f),
-    â0 = a0/A_f; ``gc`` = 16√R G_i A_f^{1/2}/(3k_1), ``wt`` = G_i/(G_e + Σ G), ``ea``, ``ba``,
-    ``ca`` the coefficients of :func:`arm_coefficients`."""
+    â0 = a0/A_f; ``arm_coef`` = (gc, wt, ea, ba, ca): gc = 16√R G_i A_f^{1/2}/(3k_1),
+    wt = G_i/(G_e + Σ G), and ea, ba, ca the coefficients of :func:`arm_coefficients`."""
     n_periods, n_skip, n_avg, n_steps = steps
+    gc, wt, ea, ba, ca = arm_coef
     nm = modes.shape[0]
     na = arms.size
     du = 2.0 * math.pi / n_steps
@@ -390,11 +393,13 @@ def run_maxwell(
             prop,
             float(fd),
             (float(surf[0]), float(surf[1]), float(surf[2])),
-            np.ascontiguousarray(gc, dtype=float),
-            np.ascontiguousarray(wt, dtype=float),
-            ea,
-            ba,
-            ca,
+            (
+                np.ascontiguousarray(gc, dtype=float),
+                np.ascontiguousarray(wt, dtype=float),
+                ea,
+                ba,
+                ca,
+            ),
             out,
         )
     )

@@ -296,22 +296,15 @@ def _quadratic_error(x: float) -> float:  # pragma: no cover - compiled
 @numba.njit(cache=True)
 def _step_coefficients(
     dt: float,
-    w: np.ndarray,
-    lam: np.ndarray,
-    wg: float,
-    x_stiff: float,
     row: int,
-    order: np.ndarray,
-    n_stiff: np.ndarray,
-    coef: np.ndarray,
-    totals: np.ndarray,
-    q_c: np.ndarray,
-    wn_c: np.ndarray,
-    wo_c: np.ndarray,
-    wo_s: np.ndarray,
-    wn_s: np.ndarray,
+    spectrum: tuple[np.ndarray, np.ndarray, float, float],
+    cycle: tuple[np.ndarray, np.ndarray, np.ndarray],
+    tables: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
 ) -> None:  # pragma: no cover - compiled
-    """Fill row ``row`` of the step tables for a step dt.  ``order[row]``: the stiff
+    """Fill row ``row`` of the step tables for a step dt; ``spectrum`` = (w, λ, w_g,
+    x_stiff), ``cycle`` = (q_c, wn_c, wo_c) the per-cycle tables of
+    :func:`run_continuous_spectrum`, ``tables`` = (order, n_stiff, coef, totals, wo_s, wn_s)
+    the step tables filled here.  ``order[row]``: the stiff
     elements (dt > ``x_stiff`` λ_i), ``n_stiff[row]`` of them, then the resolved ones; for a
     stiff one the exact-update coefficients over dt and dt/2: e^{−x}, w_i c_new =
     w_i (1 − (1 − e^{−x})/x) (the weight of the source at the end), w_i c_old =
@@ -320,6 +313,9 @@ def _step_coefficients(
     weight Σ 4 w_i I(x_i) (:func:`_quadratic_error`), Σ w_i c_old over dt and dt/2; and
     for the cycle samples c = 1 … dt/T inside the step, Σ w_i (e1 − cn) and Σ w_i cn over
     c periods (``wo_c``, ``wn_c``, from :func:`run_continuous_spectrum`'s tables)."""
+    w, lam, wg, x_stiff = spectrum
+    q_c, wn_c, wo_c = cycle
+    order, n_stiff, coef, totals, wo_s, wn_s = tables
     m = w.shape[0]
     b_end = wg
     b_half = wg
@@ -613,18 +609,15 @@ def run_continuous_spectrum(
     totals = np.zeros((_N_LEVELS + 1, 5))
     wo_s = np.zeros((_N_LEVELS + 1, _MAX_SPAN + 1))
     wn_s = np.zeros((_N_LEVELS + 1, _MAX_SPAN + 1))
+    spectrum = (w, lam, wg, x_stiff)
+    cycle = (q_c, wn_c, wo_c)
+    tables = (order, n_stiff, coef, totals, wo_s, wn_s)
     if adaptive:
         for jc in range(_J_MIN, _J_MAX + 1):
             dtl = (1 << jc) * period if jc > 0 else period / (1 << (-jc))
-            _step_coefficients(
-                dtl, w, lam, wg, x_stiff, jc - _J_MIN, order, n_stiff, coef, totals,
-                q_c, wn_c, wo_c, wo_s, wn_s,
-            )  # fmt: skip
+            _step_coefficients(dtl, jc - _J_MIN, spectrum, cycle, tables)
     else:
-        _step_coefficients(
-            period / steps_per_cycle, w, lam, wg, x_stiff, _SCRATCH, order, n_stiff, coef,
-            totals, q_c, wn_c, wo_c, wo_s, wn_s,
-        )  # fmt: skip
+        _step_coefficients(period / steps_per_cycle, _SCRATCH, spectrum, cycle, tables)
     # the smallest exponent at which element i is stiff (_J_MAX + 1: never), and the one
     # that would resolve it as a stiff element's ρ = 1/λ_i
     j_stiff = np.full(m, _J_MAX + 1, dtype=np.int64)
@@ -677,10 +670,7 @@ def run_continuous_spectrum(
                 dt = mc * period
                 sub = 1
                 if row == _SCRATCH:
-                    _step_coefficients(
-                        dt, w, lam, wg, x_stiff, row, order, n_stiff, coef, totals,
-                        q_c, wn_c, wo_c, wo_s, wn_s,
-                    )  # fmt: skip
+                    _step_coefficients(dt, row, spectrum, cycle, tables)
             else:
                 mc = 1
                 sub = 1 << (-j)
