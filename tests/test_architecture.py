@@ -267,3 +267,36 @@ def test_plotting_functions_follow_one_convention() -> None:
             if str(sig.return_annotation) not in ("Axes", "'Axes'"):
                 bad.append(f"{mod.__name__}.{name}: returns {sig.return_annotation}, not Axes")
     assert len(seen) >= 10 and not bad, "\n".join(bad)
+
+
+#: the most arguments a compiled function takes: parameters travel in small named bundles
+#: (tuples, packed arrays), not long positional lists ("about 12"; the kv likelihood's
+#: compiled χ² takes 13: data, model and noise arrays besides its packed source)
+MAX_COMPILED_ARGS = 13
+
+
+def _compiled_functions(tree: ast.AST) -> list[ast.FunctionDef]:
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef):
+            for dec in node.decorator_list:
+                text = ast.unparse(dec)
+                if "njit" in text or "numba.jit" in text or text.startswith("jit"):
+                    out.append(node)
+                    break
+    return out
+
+
+def test_no_compiled_function_takes_a_long_argument_list() -> None:
+    """Every ``numba.njit`` function of the package has at most ``MAX_COMPILED_ARGS``
+    arguments (the generalized-Maxwell kernel and the spectrum's step tables took 15 before
+    their bundles)."""
+    found, long = 0, []
+    for path in sorted(SRC.rglob("*.py")):
+        for fn in _compiled_functions(ast.parse(path.read_text(encoding="utf-8"))):
+            found += 1
+            n = len(fn.args.posonlyargs) + len(fn.args.args) + len(fn.args.kwonlyargs)
+            if n > MAX_COMPILED_ARGS:
+                long.append(f"{path.relative_to(SRC)}:{fn.lineno} {fn.name} ({n})")
+    assert found > 50, f"only {found} compiled functions found: the decorator check is off"
+    assert not long, "compiled functions with long argument lists: " + ", ".join(long)
