@@ -233,3 +233,22 @@ def test_cli_profiles_tell_a_second_element_from_none(files: dict[str, Path]) ->
     assert one["j0_fext_2"]["verdict"] in ("not determined", "bounded above"), one
     assert not one["j0_fext_2"]["bounded_below"]
     assert one["alpha"]["verdict"] == "determined"
+
+
+def test_kv2_posterior_sits_at_the_least_squares_optimum() -> None:
+    """A short chain of the ordered model from the least-squares optimum (the fast element's
+    λ_1 = 80 µs lies near the lower edge of its wide prior, in 1e-6 of its width): the
+    walkers start distinct and stay in the one ordered mode, the medians within one
+    standard error of the optimum and the truth within 3.5 of them."""
+    from tapgrowth.analysis.inference import sample_posterior
+
+    c = _two_element_curve(3)
+    fix = {"cutoff_distance": DC}
+    fit = fit_curve(c, "kv2", fix=fix)
+    post = sample_posterior(c, "kv2", fit=fit, fix=fix, walkers=10, steps=120, burn=40, seed=0)
+    q = post.quantiles()
+    for name, truth in TRUTH.items():
+        se = fit.stderr(name)
+        assert abs(q[name]["median"] - fit.value(name)) < se, (name, q[name])
+        assert abs(q[name]["median"] - truth) < 3.5 * se, (name, q[name])
+    assert np.all(np.isfinite(post.log_prob))

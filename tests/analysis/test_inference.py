@@ -130,6 +130,36 @@ def test_compiled_chi2_equals_problem_chi2() -> None:
         np.testing.assert_allclose(got, pr.chi2(th), rtol=1e-10)
 
 
+def test_start_ball_of_an_optimum_near_a_wide_priors_edge_has_independent_walkers() -> None:
+    """τN's prior spans 1e-9 to 1e4 times the span: an optimum of 50 µs on a 9 ms curve lies
+    within 1e-6 of the prior's width from its lower edge, where a clip at that margin put
+    every walker at one value (emcee refused the start: 'large condition number')."""
+    from emcee.ensemble import walkers_independent
+
+    from tapgrowth import GrowthParameters
+    from tapgrowth.analysis.fitting import fit_curve
+    from tapgrowth.analysis.inference import _start_ball, posterior_problem
+    from tapgrowth.analysis.synthetic import curve_from_result
+    from tapgrowth.growth import simulate
+
+    p = GrowthParameters.from_flat(free_amplitude=10e-9, j0_fext=14e-9, relaxation_time=50e-6)
+    res = simulate(p, "kv")
+    c = curve_from_result(res, n_points=300, duration=res.time[-1], noise=0.05e-9, seed=0, lead=10)
+    fix = {"cutoff_distance": 3e-9}
+    fit = fit_curve(c, "kv", fix=fix)
+    problem = posterior_problem(fit, fix)
+    bounds = prior_bounds(problem)
+    j = problem.free.index("relaxation_time")
+    lo, hi = bounds[j]
+    assert fit.value("relaxation_time") - lo < 1e-6 * (hi - lo)  # the case
+    p0 = _start_ball(fit, problem, bounds, 8, np.random.default_rng(0))
+    assert np.all((p0 > bounds[:, 0]) & (p0 < bounds[:, 1]))
+    assert np.ptp(p0[:, j]) > 0.1 * fit.stderr("relaxation_time")
+    assert walkers_independent(p0)
+    post = sample_posterior(c, "kv", t0=fit.t0, fix=fix, walkers=8, steps=40, burn=10, seed=1)
+    assert np.all(np.isfinite(post.log_prob))
+
+
 def test_priors_bound_the_samples_and_are_validated() -> None:
     c = a11_curve(7)
     pr = fit_problem(c, "a11", t0=T0)

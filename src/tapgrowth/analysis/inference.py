@@ -498,7 +498,15 @@ def _start_ball(
         return np.asarray(lo + (hi - lo) * rng.uniform(0.05, 0.95, (walkers, k)))
     width = np.minimum(width, 0.01 * (hi - lo))
     p0 = best + width * rng.standard_normal((walkers, k))
-    return np.asarray(np.clip(p0, lo + 1e-6 * (hi - lo), hi - 1e-6 * (hi - lo)))
+    # a draw past an edge is reflected into the prior (a clip would put every such walker at
+    # one value: walkers that are not linearly independent, which emcee refuses, or a
+    # coordinate that never moves); then the walkers are kept off the edges by less than the
+    # optimum's own distance to them (a prior spanning decades, τN from 1e-9 to 1e4 spans,
+    # has an optimum within 1e-6 of its width from the lower edge)
+    p0 = np.where(p0 < lo, 2.0 * lo - p0, p0)
+    p0 = np.where(p0 > hi, 2.0 * hi - p0, p0)
+    margin = np.minimum(1e-6 * (hi - lo), 1e-3 * np.minimum(best - lo, hi - best))
+    return np.asarray(np.clip(p0, lo + margin, hi - margin))
 
 
 def sample_posterior(
