@@ -157,6 +157,19 @@ def test_element_model_is_the_kv_model_of_its_spectrum() -> None:
     by_element = fit_model("kv2").z(t, {**TRUTH, "cutoff_distance": DC}, ctx)
     np.testing.assert_allclose(by_element, fixed, rtol=1e-12, atol=1e-20)
     assert np.max(np.abs(by_element - kv)) > 1e-10  # a different polymer
+    # three elements, the third merged into the second (r_3 = 1): the two-element model
+    three = element_fit_model(3).z(
+        t,
+        {
+            **TRUTH,
+            "j0_fext_2": 0.25 * J2,
+            "j0_fext_3": 0.75 * J2,
+            "relaxation_time_ratio_3": 1.0,
+            "cutoff_distance": DC,
+        },
+        ctx,
+    )
+    np.testing.assert_allclose(three, by_element, rtol=1e-9, atol=1e-20)
     # the map variant runs and grows too
     zm = element_fit_model(2, "map").z(t, {**TRUTH, "cutoff_distance": DC}, ctx)
     assert np.all(np.isfinite(zm)) and zm[-1] > 0

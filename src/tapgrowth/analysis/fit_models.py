@@ -800,7 +800,7 @@ register_fit_model(
 
 # ---------------------------------------------------------------- a creep spectrum by element
 
-#: ``RATIO_SCALE``: the scale of a ratio of successive retardation times (a decade)
+#: the scale of a ratio of successive retardation times r_i = λ_i/λ_{i−1} (a decade)
 RATIO_SCALE = 10.0
 
 
@@ -819,7 +819,7 @@ def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> Fit
     of one element's time would find the other's optimum, and a sampler's intervals would
     mix the elements.  The ratios r_i ≥ 1 keep the elements ordered by retardation time
     inside plain box bounds (what the least-squares fit, the priors of the sampler and the
-    profile scans take): λ_i = λ_1 Π_{k≤i} r_k, element 1 the fastest.  At r_i = 1 the two
+    profile scans take): λ_i = λ_1 r_2 ⋯ r_i, element 1 the fastest.  At r_i = 1 the two
     elements merge into one of amplitude J_{i−1} + J_i (the limit of the creep function).
     Identifiability: two elements are told apart only when both contribute and their times
     differ enough (about a decade) within the fitted span; otherwise the second element's
