@@ -265,3 +265,13 @@ def test_kv2_posterior_sits_at_the_least_squares_optimum() -> None:
         assert abs(q[name]["median"] - fit.value(name)) < se, (name, q[name])
         assert abs(q[name]["median"] - truth) < 3.5 * se, (name, q[name])
     assert np.all(np.isfinite(post.log_prob))
+
+
+def test_cli_text_output_aligns_long_parameter_names(files: dict[str, Path]) -> None:
+    """The text output's columns fit the longest name (relaxation_time_ratio_2 has 23
+    characters; the column was 16 wide): every parameter line has its '=' at one place."""
+    r = CliRunner().invoke(main, ["fit", str(files["two"]), "--model", "kv2", *COMMON])
+    assert r.exit_code == 0, r.output
+    lines = [ln for ln in r.output.splitlines() if " = " in ln and ln.startswith("  ")]
+    assert {ln.split()[0] for ln in lines} >= set(TRUTH)
+    assert len({ln.index(" = ") for ln in lines}) == 1, lines

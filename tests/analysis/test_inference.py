@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner, Result
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.stats import binom
 
 from tapgrowth.analysis.fit_models import fit_model, fit_model_names
@@ -377,6 +379,27 @@ def test_profile_determined_matches_laplace_on_the_full_curve() -> None:
         se = fit.stderr(n)
         assert d["profile_lower"] == pytest.approx(fit.value(n) - 1.96 * se, abs=0.25 * se)
         assert d["profile_upper"] == pytest.approx(fit.value(n) + 1.96 * se, abs=0.25 * se)
+
+
+@given(
+    best=st.floats(-1e3, 1e3),
+    sigma=st.floats(1e-6, 1e3),
+    k0=st.floats(0.0, 1.9),
+    k1=st.floats(2.0, 60.0),
+)
+def test_profile_crossing_is_exact_for_a_quadratic_profile(
+    best: float, sigma: float, k0: float, k1: float
+) -> None:
+    """Between a point inside the 95 % interval (k0 σ from the optimum) and one outside
+    (k1 σ, Δχ² up to 3600), the interpolated end of a quadratic profile Δχ² = ((x − x̂)/σ)²
+    is x̂ + 1.96 σ, however far the outer point (interpolating Δχ² linearly gave x̂ + 0.07 σ
+    at k1 = 60)."""
+    from tapgrowth.analysis.identifiability import DELTA_CHI2_95, _crossing
+
+    x0, x1 = best + k0 * sigma, best + k1 * sigma
+    got = _crossing(x0, ((x0 - best) / sigma) ** 2, x1, ((x1 - best) / sigma) ** 2)
+    want = best + math.sqrt(DELTA_CHI2_95) * sigma
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-9 * (abs(best) + k1 * sigma))
 
 
 def test_profile_short_window_leaves_alpha_undetermined() -> None:

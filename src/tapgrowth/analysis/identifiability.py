@@ -84,9 +84,15 @@ def _chi2(fit: FitResult) -> float:
 
 
 def _crossing(x0: float, d0: float, x1: float, d1: float) -> float:
-    if d1 == d0:
+    """Where the profile between (x0, Δχ² d0 < 3.84) and (x1, d1 > 3.84) crosses 3.84,
+    interpolated linearly in √Δχ², which is linear in x for a quadratic profile
+    (√Δχ² = |x − x̂|/σ): exact there for any step, where interpolating Δχ² itself puts the
+    limit too close to the optimum when d1 ≫ 3.84 (a first step that lands at Δχ² = 1000
+    put it 0.4 % of the step away instead of 6 %)."""
+    r0, r1 = math.sqrt(d0), math.sqrt(d1)
+    if r1 == r0:
         return x1
-    return x0 + (DELTA_CHI2_95 - d0) * (x1 - x0) / (d1 - d0)
+    return x0 + (math.sqrt(DELTA_CHI2_95) - r0) * (x1 - x0) / (r1 - r0)
 
 
 def profile_likelihood(

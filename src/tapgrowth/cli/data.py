@@ -714,11 +714,17 @@ def _identifiability_json(ident: dict[str, dict[str, Any]]) -> dict[str, dict[st
     return {n: {k: v for k, v in d.items() if k != "profile"} for n, d in ident.items()}
 
 
+def _name_width(names: Any) -> int:
+    """The column width of parameter names in the text output: 16, or the longest name."""
+    return max([16, *(len(str(n)) for n in names)])
+
+
 def _echo_identifiability(ident: dict[str, dict[str, Any]]) -> None:
     click.echo("  identifiability (profile likelihood, 95 %):")
+    w = _name_width(ident)
     for n, d in ident.items():
         click.echo(
-            f"    {n:16s} {d['verdict']:15s} [{d['profile_lower']:.5g}, "
+            f"    {n:{w}s} {d['verdict']:15s} [{d['profile_lower']:.5g}, "
             f"{d['profile_upper']:.5g}] {d['unit']}"
         )
 
@@ -761,11 +767,12 @@ def _fit_one(
         f"{file} curve {curve.label}: {model} fit, {res.n_points} points, "
         f"reduced chi2 = {res.reduced_chi2:.4g}, t0 = {_fmt(res.t0, 's')}"
     )
+    w = _name_width(res.parameters)
     for k, v in res.parameters.items():
         se = (
             "fixed" if not v["vary"] else ("± -" if v["stderr"] is None else f"± {v['stderr']:.4g}")
         )
-        click.echo(f"  {k:16s} = {v['value']:.6g} {se} {v['unit']}")
+        click.echo(f"  {k:{w}s} = {v['value']:.6g} {se} {v['unit']}")
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json))
     if ident is not None:
@@ -827,9 +834,11 @@ def _posterior_one(
         f"{dg['walkers']} walkers × {post.steps} steps (burn {post.burn}), acceptance "
         f"{dg['acceptance_fraction']:.2f}"
     )
-    for k, q in post.summary().items():
+    summary = post.summary()
+    w = _name_width(summary)
+    for k, q in summary.items():
         click.echo(
-            f"  {k:16s} median {q['median']:.6g}  68 % [{q['q16']:.6g}, {q['q84']:.6g}]  "
+            f"  {k:{w}s} median {q['median']:.6g}  68 % [{q['q16']:.6g}, {q['q84']:.6g}]  "
             f"95 % [{q['q025']:.6g}, {q['q975']:.6g}] {q['unit']}  "
             f"(tau {dg['autocorr_time'][k]:.3g}, n_eff {dg['n_effective'][k]:.0f}, "
             f"R-hat {dg['rhat'][k]:.4f})"
