@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from curve_files import write_retract_csv
 
 from tapgrowth import GrowthParameters
 from tapgrowth.analysis.fit_models import (
@@ -74,17 +75,6 @@ def _one_element_curve(seed: int) -> Curve:
 def _chi2(r: Any) -> float:
     free = sum(1 for v in r.parameters.values() if v["vary"])
     return float(r.reduced_chi2 * (r.n_points - free))
-
-
-def _write_csv(c: Curve, path: Path) -> Path:
-    seg = c.retract
-    assert seg.time is not None
-    rows = "\n".join(
-        f"{t * 1e3:.12g},{z * 1e9:.12g},{a * 1e9:.12g}"
-        for t, z, a in zip(seg.time, seg.piezo, seg.amplitude, strict=True)
-    )
-    path.write_text("# segment: retract\ntime [ms],z [nm],amplitude [nm]\n" + rows + "\n")
-    return path
 
 
 def _fit_json(*args: object) -> dict[str, Any]:
@@ -213,8 +203,8 @@ def test_kv2_on_a_one_element_curve_reduces_to_kv() -> None:
 def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("elements")
     return {
-        "two": _write_csv(_two_element_curve(2), d / "two.csv"),
-        "one": _write_csv(_one_element_curve(2), d / "one.csv"),
+        "two": write_retract_csv(_two_element_curve(2), d / "two.csv"),
+        "one": write_retract_csv(_one_element_curve(2), d / "one.csv"),
     }
 
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import pytest
 from click.testing import CliRunner, Result
+from curve_files import write_retract_csv
 
 from tapgrowth import GrowthParameters
 from tapgrowth.analysis.batch import plan_batch, run_batch
@@ -65,17 +66,6 @@ def _curve(j0: float, seed: int, duration: float | None = None) -> Curve:
     )
 
 
-def _write_csv(c: Curve, path: Path) -> Path:
-    seg = c.retract
-    assert seg.time is not None
-    rows = "\n".join(
-        f"{t * 1e3:.12g},{z * 1e9:.12g},{a * 1e9:.12g}"
-        for t, z, a in zip(seg.time, seg.piezo, seg.amplitude, strict=True)
-    )
-    path.write_text("# segment: retract\ntime [ms],z [nm],amplitude [nm]\n" + rows + "\n")
-    return path
-
-
 def _write_shape(shape: CreepSpectrum, path: Path) -> Path:
     lines = [f"{t!r} {j!r}" for t, j in zip(shape.times, shape.compliances, strict=True)]
     path.write_text("# lambda_i [s]  J_i [1/Pa]\n" + "\n".join(lines) + "\n")
@@ -103,7 +93,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         title="kv model, three-element creep shape",
     )
     return {
-        "curve": _write_csv(_curve(J0, seed=0), d / "curve.csv"),
+        "curve": write_retract_csv(_curve(J0, seed=0), d / "curve.csv"),
         "shape": _write_shape(SHAPE, d / "shape.txt"),
         "other": _write_shape(other, d / "other.txt"),
         "map": Path(map_path),
