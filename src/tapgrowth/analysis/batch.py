@@ -401,7 +401,7 @@ def uncertainty_row(
     :func:`~tapgrowth.analysis.fitting.fit_row`).
     """
     from tapgrowth.analysis.failures import failure_reason
-    from tapgrowth.analysis.fitting import fit_curve
+    from tapgrowth.analysis.fitting import fit_curve, result_row
 
     base: dict[str, Any] = {"file": curve.metadata.source, "curve": curve.label, "model": model}
     try:
@@ -418,19 +418,7 @@ def uncertainty_row(
             ident = identifiability(curve, res, post, fix=fit_options.get("fix"))
     except Exception as exc:
         return {**base, "status": "failed", "reason": failure_reason(exc, base["file"])}
-    row: dict[str, Any] = {
-        **base,
-        "status": "ok",
-        "reason": "",
-        "free_amplitude": res.free_amplitude,
-        "piezo_velocity": res.piezo_velocity,
-        "t0": res.t0,
-        "n_points": res.n_points,
-        "reduced_chi2": res.reduced_chi2,
-    }
-    for n, d in res.parameters.items():
-        row[n] = d["value"]
-        row[f"{n}_stderr"] = d["stderr"]
+    row = result_row(base, res)
     if post is not None:
         dg = post.diagnostics()
         row["converged"] = bool(dg["converged"])

@@ -58,6 +58,7 @@ __all__ = [
     "fit_row",
     "invert_linear_observables",
     "model_z",
+    "result_row",
 ]
 
 
@@ -490,6 +491,13 @@ def fit_row(curve: Curve, model: str = "a11", **options: Any) -> dict[str, Any]:
         r = fit_curve(curve, model, **options)
     except Exception as exc:
         return {**base, "status": "failed", "reason": failure_reason(exc, base["file"])}
+    return result_row(base, r)
+
+
+def result_row(base: Mapping[str, Any], r: FitResult) -> dict[str, Any]:
+    """The row of a successful fit: ``base`` (file, curve, model), ``status = "ok"``, A_f,
+    v_p, t0, the point count, the reduced χ², and each parameter's value and stderr
+    (``NAME``, ``NAME_stderr``) — what :func:`fit_row` returns and a batch's rows extend."""
     row = {
         **base,
         "status": "ok",
