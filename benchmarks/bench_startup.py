@@ -5,14 +5,17 @@
 
 Prints, side by side, the wall time of ``python -c pass`` (the interpreter alone), the
 *numba floor* (a script holding one trivial ``@numba.njit(cache=True)`` function, called once
-from numba's on-disk cache: what any numba program pays before its first compiled call),
-``tapgrowth --help`` and ``tapgrowth simulate --duration 1ms --json`` (a whole growth run,
-kernels loaded from numba's on-disk cache), each the median of ``--repeats`` processes after
+from numba's on-disk cache: what any numba program pays before its first compiled call) with
+numba as it is and with numba taken from ``tapgrowth._jit`` (whose BLAS probe does not import
+scipy.linalg), ``tapgrowth --help`` and ``tapgrowth simulate --duration 1ms --json`` (a whole
+growth run, kernels loaded from numba's on-disk cache) with the deferred probe and with
+``TAPGROWTH_EAGER_BLAS_PROBE=1`` (numba's own), each the median of ``--repeats`` processes after
 one warm-up, with the median CPU time (user + system, less sensitive to a loaded machine).
+The pairs are measured alternately, process by process, so that a change in the machine's load
+falls on both.
 Then, in one fresh process, where the short run's time goes: ``import numba``, importing
-``tapgrowth.growth``, and the first call of a cached kernel, of which numba's own first-load
-set-up (its typing and lowering registries, among them ``numba.np.arraymath``, which imports
-``scipy.linalg`` to look for BLAS) is most.
+``tapgrowth.growth``, and the first call of a cached kernel, most of which is numba's own
+first-load set-up (its typing and lowering registries).
 The tree measured is the one on PYTHONPATH (else the installed package).
 
 Machines here are shared and noisy: compare medians of alternate runs.
@@ -51,31 +54,35 @@ def f(x):
     return x + 1.0
 f(1.0)
 """
+FLOOR_JIT_SCRIPT = FLOOR_SCRIPT.replace("import numba", "from tapgrowth._jit import numba")
+EAGER = {"TAPGROWTH_EAGER_BLAS_PROBE": "1"}
 
 BREAKDOWN = """import time
 t0 = time.perf_counter()
-import numba
+from tapgrowth._jit import numba
 t1 = time.perf_counter()
 import tapgrowth.growth as g
 from tapgrowth import GrowthParameters
 t2 = time.perf_counter()
-import sys
-had_linalg = "scipy.linalg" in sys.modules
 p = GrowthParameters().replace(duration=1e-3)
 g.simulate(p, "kv")
 t3 = time.perf_counter()
 g.simulate(p, "kv")
 t4 = time.perf_counter()
+import sys
+had_linalg = "scipy.linalg" in sys.modules
 print(f"{t1 - t0:.3f} {t2 - t1:.3f} {t3 - t2:.3f} {t4 - t3:.5f} {int(had_linalg)}")
 """
 
 
-def wall_time(cmd: list[str]) -> tuple[float, float]:
-    """Seconds from spawn to exit of ``cmd`` (its output discarded), and the CPU seconds
-    (user + system) it used; fails if it fails."""
+def wall_time(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float]:
+    """Seconds from spawn to exit of ``cmd`` (its output discarded; ``env`` added to the
+    environment), and the CPU seconds (user + system) it used; fails if it fails."""
+    full = {k: v for k, v in os.environ.items() if k not in EAGER}
+    full.update(env or {})
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=full)
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
@@ -90,20 +97,47 @@ def main() -> None:
     print(f"tree: {tree}; median of {repeats} processes each")
     tmp = Path(tempfile.mkdtemp(prefix="tapgrowth-floor-"))
     (tmp / "floor.py").write_text(FLOOR_SCRIPT)
-    commands = {
-        "python -c pass": COMMANDS["python -c pass"],
-        "numba floor (one cached njit call)": [sys.executable, str(tmp / "floor.py")],
-        **{k: v for k, v in COMMANDS.items() if k != "python -c pass"},
-    }
-    for label, cmd in commands.items():
-        wall_time(cmd)  # warm the OS caches and numba's on-disk cache
-        runs = [wall_time(cmd) for _ in range(repeats)]
-        ts = sorted(w for w, _ in runs)
-        cpu = statistics.median(c for _, c in runs)
-        print(
-            f"  {label:<42} {statistics.median(ts):7.3f} s  (min {ts[0]:.3f}, max {ts[-1]:.3f})"
-            f"  CPU {cpu:.3f} s"
-        )
+    (tmp / "floor_jit.py").write_text(FLOOR_JIT_SCRIPT)
+    simulate = COMMANDS["tapgrowth simulate --duration 1ms --json"]
+    groups: list[list[tuple[str, list[str], dict[str, str] | None]]] = [
+        [("python -c pass", COMMANDS["python -c pass"], None)],
+        [
+            ("numba floor (one cached njit call)", [sys.executable, str(tmp / "floor.py")], None),
+            (
+                "  the same, numba from tapgrowth._jit",
+                [sys.executable, str(tmp / "floor_jit.py")],
+                None,
+            ),
+        ],
+        [("tapgrowth --help", COMMANDS["tapgrowth --help"], None)],
+        [
+            ("tapgrowth simulate --duration 1ms --json", simulate, None),
+            ("  the same, numba's own BLAS probe", simulate, EAGER),
+        ],
+    ]
+    for group in groups:
+        for _, cmd, env in group:
+            wall_time(cmd, env)  # warm the OS caches and numba's on-disk cache
+        runs: list[list[tuple[float, float]]] = [[] for _ in group]
+        for _ in range(repeats):
+            for i, (_, cmd, env) in enumerate(group):
+                runs[i].append(wall_time(cmd, env))
+        medians = []
+        for (label, _, _), rs in zip(group, runs, strict=True):
+            ts = sorted(w for w, _ in rs)
+            cpu = statistics.median(c for _, c in rs)
+            medians.append(statistics.median(ts))
+            print(
+                f"  {label:<42} {medians[-1]:7.3f} s  (min {ts[0]:.3f}, max {ts[-1]:.3f})"
+                f"  CPU {cpu:.3f} s"
+            )
+        if len(group) == 2:  # one of the pair runs numba's own probe (the plain floor, EAGER)
+            eager = 0 if group[1][1][-1].endswith("floor_jit.py") else 1
+            saved = medians[eager] - medians[1 - eager]
+            print(
+                f"  {'':<42} deferring the BLAS probe saves {saved:.3f} s"
+                f" (numba's own / deferred = {medians[eager] / medians[1 - eager]:.2f})"
+            )
     rows = []
     for _ in range(repeats):
         out = subprocess.run(
@@ -112,9 +146,9 @@ def main() -> None:
         rows.append([float(x) for x in out])
     med = [statistics.median(r[i] for r in rows) for i in range(4)]
     print(
-        "  where a short run goes (in-process medians): import numba "
+        "  where a short run goes (in-process medians): import numba (through tapgrowth._jit) "
         f"{med[0]:.3f} s, import tapgrowth.growth {med[1]:.3f} s, first cached kernel call "
-        f"{med[2]:.3f} s (numba's first-load set-up; scipy.linalg imported before it: "
+        f"{med[2]:.3f} s (numba's first-load set-up; scipy.linalg imported by then: "
         f"{'yes' if rows[0][4] else 'no'}), a second call {med[3] * 1e3:.2f} ms"
     )
 

@@ -1,10 +1,11 @@
 """The import rules of the package's layers (docs/development.md, "Layout and rules").
 
-* ``physics`` imports nothing of the package but ``params``, ``units``, ``errors``;
+* ``physics`` imports nothing of the package but ``params``, ``units``, ``errors``, ``_jit``;
 * ``io`` imports nothing above it (no ``analysis``, ``batch``, ``sweep``, ``reproduce``,
   ``plotting``, ``cli``, ``app``);
 * only ``plotting`` imports matplotlib;
-* the bottom modules (``errors``, ``fileio``) import nothing of the package.
+* the bottom modules (``errors``, ``fileio``, ``_jit``) import nothing of the package;
+* numba is imported by ``tapgrowth._jit`` alone (the others take it from there).
 
 Each rule is checked twice: statically, on every ``import`` statement of the source (also
 those inside functions, which run later), and dynamically, by importing each module in a fresh
@@ -29,10 +30,11 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "io": ("analysis", "batch", "sweep", "reproduce", "plotting", "cli", "app"),
     "fileio": ("*",),
     "errors": ("*",),
+    "_jit": ("*",),
 }
 #: packages that may import only these packages of tapgrowth (besides themselves)
 ONLY: dict[str, tuple[str, ...]] = {
-    "physics": ("params", "units", "errors"),
+    "physics": ("params", "units", "errors", "_jit"),
 }
 MATPLOTLIB_HOME = "plotting"
 
@@ -300,3 +302,18 @@ def test_no_compiled_function_takes_a_long_argument_list() -> None:
                 long.append(f"{path.relative_to(SRC)}:{fn.lineno} {fn.name} ({n})")
     assert found > 50, f"only {found} compiled functions found: the decorator check is off"
     assert not long, "compiled functions with long argument lists: " + ", ".join(long)
+
+
+def test_numba_is_imported_through_jit_alone() -> None:
+    """``tapgrowth._jit`` makes numba's first-call set-up lighter before anything compiles
+    (its docstring); a module importing numba itself could compile first, so none does."""
+    users, bad = 0, []
+    for path in _modules():
+        module = _module_name(path)
+        for line, imported in _imports(path):
+            if imported == "tapgrowth._jit.numba":
+                users += 1
+            if imported.split(".")[0] == "numba" and module != "tapgrowth._jit":
+                bad.append(f"{path.relative_to(SRC.parent)}:{line}: imports {imported}")
+    assert users >= 10, f"only {users} modules take numba from tapgrowth._jit"
+    assert not bad, "import numba through tapgrowth._jit: " + ", ".join(bad)

@@ -29,10 +29,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.errors import ParameterError
 from tapgrowth.growth.continuous import run_continuous
 from tapgrowth.growth.cyclemap import READINGS, run_map

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
+
+from tapgrowth._jit import numba
 
 __all__ = ["LINEAR_MODELS", "linear_chi2", "linear_log_posterior"]
 

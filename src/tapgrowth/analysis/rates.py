@@ -40,10 +40,10 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.errors import DataError
 from tapgrowth.io.curves import Curve, Segment, estimate_noise
 

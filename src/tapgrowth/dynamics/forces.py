@@ -57,10 +57,10 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.dynamics.params import FORCE_LAWS, LAW_DMT, LAW_JKR, LAW_RECT, ContactModel
 from tapgrowth.errors import ParameterError
 from tapgrowth.params import Tip

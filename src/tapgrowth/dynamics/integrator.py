@@ -69,9 +69,9 @@ import math
 from itertools import product
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
+from tapgrowth._jit import numba
 from tapgrowth.dynamics.forces import ForceParams, tip_force
 from tapgrowth.dynamics.params import FORCE_LAWS, LAW_JKR, LAW_RECT, SURFACE_KINDS
 from tapgrowth.errors import ParameterError

@@ -56,10 +56,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.dynamics import integrator as ig
 from tapgrowth.physics.forces import vdw_force_prescaled_scalar
 

@@ -75,10 +75,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.growth.source import SP_CUTOFF, SP_FREE_AMPLITUDE, evaluate_source
 
 __all__ = ["run_continuous", "run_continuous_spectrum"]

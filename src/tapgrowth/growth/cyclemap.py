@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.growth.source import SP_FREE_AMPLITUDE, evaluate_source
 from tapgrowth.physics.rheology import creep_compliance_scalar
 

@@ -22,10 +22,10 @@ tip never leaves the d_c-layer.  For the exact force the oscillation is extingui
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.physics.forces import cycle_average_force_scalar, derjaguin_factor_scalar
 from tapgrowth.physics.residence import (
     residence_fraction_linear_scalar,

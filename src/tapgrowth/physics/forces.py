@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from tapgrowth._jit import numba
 
 __all__ = [
     "cycle_average_force",

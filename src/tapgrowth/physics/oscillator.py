@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.params import Cantilever
 
 __all__ = [

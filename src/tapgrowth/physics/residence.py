@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tapgrowth._jit import numba
 from tapgrowth.errors import DomainError
 
 __all__ = [

@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from tapgrowth._jit import numba
 
 __all__ = [
     "compliance_from_modulus",
