@@ -121,3 +121,15 @@ def test_temporary_names_are_unique_hidden_and_recognised(name: str) -> None:
     assert a != b and a.parent == Path("/x")
     assert is_temporary(a) and a.name.startswith(".") and a.name.endswith(".part")
     assert not is_temporary(Path("/x") / f"{name}.json")
+
+
+def test_file_sha256_is_the_standard_digest(tmp_path: Path) -> None:
+    """FIPS 180-2's test vector: SHA-256("abc")."""
+    from tapgrowth.fileio import file_sha256
+
+    (tmp_path / "abc").write_bytes(b"abc")
+    assert file_sha256(tmp_path / "abc") == (
+        "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+    )
+    with pytest.raises(OSError):
+        file_sha256(tmp_path / "missing")

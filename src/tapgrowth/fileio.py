@@ -12,12 +12,16 @@ never share a temporary), hidden, and never matched by a glob of finished files 
 ``*.csv``).  The final file gets the mode an ordinary ``open()`` would give (``0o666`` less the
 umask), not the ``0o600`` of :func:`tempfile.mkstemp`.
 
+:func:`file_sha256` is the other side: the digest by which a result records (and a cache or a
+resumable store keys) the content of a file it read.
+
 This module imports nothing of the package: every layer may use it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import shutil
 import uuid
@@ -30,6 +34,7 @@ __all__ = [
     "atomic_write",
     "atomic_write_bytes",
     "atomic_write_text",
+    "file_sha256",
     "is_temporary",
     "temporary_name",
 ]
@@ -164,3 +169,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         _remove(tmp)
         raise
     _fsync_dir(p.parent)
+
+
+def file_sha256(path: str | os.PathLike[str]) -> str:
+    """SHA-256 (64 hex digits) of the bytes of the file at ``path``; OSError if unreadable."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

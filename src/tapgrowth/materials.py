@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from tapgrowth.errors import DataError, DomainError, ParameterError
 
 __all__ = [
+    "SPECTRUM_FILE_OPTIONS",
     "SPECTRUM_OPTIONS",
     "WLF",
     "CreepSpectrum",
@@ -474,6 +475,8 @@ SPECTRUM_OPTIONS: dict[str, str | None] = {
     "glassy_compliance": "1/Pa",
     "wlf": None,
 }
+#: the :data:`SPECTRUM_OPTIONS` whose value is a file name (a sweep's hash covers its content)
+SPECTRUM_FILE_OPTIONS: tuple[str, ...] = ("prony", "creep_spectrum")
 
 
 def load_spectrum(

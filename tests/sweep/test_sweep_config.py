@@ -155,3 +155,63 @@ def test_shipped_example_config_parses() -> None:
     cfg = load_config(path)
     assert cfg.model == "kv" and cfg.shape == (25, 20)
     assert [a.name for a in cfg.axes] == ["free_amplitude", "j0_fext"]
+
+
+def test_hash_of_a_config_without_files_is_the_documented_canonical_json() -> None:
+    """The hash is SHA-256 of the canonical JSON (compact, sorted keys) written out here by
+    hand; a config naming no file has no ``files`` entry, so its hash (and every sweep store
+    made before file contents were hashed) is unchanged."""
+    import hashlib
+    import json
+
+    cfg = parse_config(BASE)
+    assert cfg.files == {}
+    by_hand = {
+        "model": "kv",
+        "options": {},
+        "fixed": {"piezo_velocity": repr(4e-7), "relaxation_time": repr(1.43e-4)},
+        "axes": [
+            ["free_amplitude", [repr(float(v)) for v in np.linspace(8e-9, 30e-9, 12)]],
+            ["j0_fext", [repr(5e-9), repr(1.5e-8), repr(4e-8)]],
+        ],
+    }
+    text = json.dumps(by_hand, sort_keys=True, separators=(",", ":"))
+    assert cfg.config_hash == hashlib.sha256(text.encode()).hexdigest()
+
+
+SPECTRUM_SWEEP = """
+model = "kv"
+[options]
+prony = "{path}"
+equilibrium_modulus = "0.1MPa"
+[axes]
+j0_fext = ["12nm"]
+"""
+
+
+@pytest.mark.parametrize("model", ["kv", "dynamics"])
+def test_hash_covers_the_content_of_a_file_an_option_names(tmp_path, model) -> None:  # type: ignore[no-untyped-def]
+    """Same file content: same hash wherever the config is parsed; one byte changed in the
+    spectrum file: another hash (a resumed sweep must not mix the two)."""
+    import hashlib
+    import shutil
+    from pathlib import Path
+
+    pib = Path(__file__).parents[1] / "data" / "prony" / "PIB.txt"
+    path = tmp_path / "spectrum.txt"
+    shutil.copy(pib, path)
+    text = SPECTRUM_SWEEP.format(path=path.as_posix())
+    if model == "dynamics":
+        text = (
+            f'model = "dynamics"\n[options]\nsurface = "generalized-maxwell"\n'
+            f'prony = "{path.as_posix()}"\n[axes]\nfree_amplitude = ["10nm"]\n'
+        )
+    a = parse_config(text)
+    assert dict(a.files) == {"prony": hashlib.sha256(pib.read_bytes()).hexdigest()}
+    assert a.canonical()["files"] == dict(a.files)
+    assert parse_config(text).config_hash == a.config_hash
+    data = path.read_bytes()
+    assert data.count(b"110e+06") == 1
+    path.write_bytes(data.replace(b"110e+06", b"111e+06"))  # the same double: bytes count
+    b = parse_config(text)
+    assert b.options == a.options and b.config_hash != a.config_hash

@@ -247,3 +247,28 @@ def test_sigkilled_cli_run_resumes(tmp_path: Path) -> None:
     got = open_dataset(out)
     assert got.attrs["config_toml"] == cfg.read_text()
     xr.testing.assert_identical(got, ref)
+
+
+def test_a_changed_spectrum_file_is_a_changed_config(tmp_path: Path) -> None:
+    """A finished sweep that read a Prony file is reused while the file is unchanged and
+    refused (not mixed, not silently reused) once the file's content has changed."""
+    path = tmp_path / "spectrum.txt"
+    path.write_text("1e-4 1e6\n1e-2 1e5\n")  # tau_i [s], G_i [Pa]
+    text = (
+        f'model = "kv"\n[options]\nprony = "{path.as_posix()}"\n'
+        'equilibrium_modulus = "0.1MPa"\n[axes]\nj0_fext = ["12nm", "15nm"]\n'
+    )
+    out = tmp_path / "r.nc"
+    first = run_sweep(parse_config(text), out)
+    assert first.computed == 2
+    assert json.loads(open_dataset(out).attrs["option_files"]) == dict(parse_config(text).files)
+    again = run_sweep(parse_config(text), out)
+    assert again.computed == 0
+    path.write_text("1e-4 1e6\n1e-2 1e4\n")  # the slow arm ten times softer
+    with pytest.raises(StoreMismatchError, match=r"exists and was made by a different config"):
+        run_sweep(parse_config(text), out)
+    redone = run_sweep(parse_config(text), out, overwrite=True)
+    assert redone.computed == 2
+    assert not np.array_equal(
+        redone.dataset["min_amplitude"].values, first.dataset["min_amplitude"].values
+    )

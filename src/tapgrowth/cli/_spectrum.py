@@ -6,7 +6,6 @@ the files are read by :func:`tapgrowth.materials.load_spectrum`."""
 
 from __future__ import annotations
 
-import hashlib
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -15,6 +14,7 @@ from typing import Any, TypeVar
 import click
 
 from tapgrowth.cli.common import Quantity
+from tapgrowth.fileio import file_sha256
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -81,8 +81,7 @@ def spectrum_source(
     ``creep-spectrum``), the SHA-256 of its bytes, and G_e [Pa] or J_g [1/Pa]."""
     path = prony if prony is not None else creep_spectrum
     assert path is not None
-    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
-    out: dict[str, Any] = {"file": os.fspath(path), "sha256": digest}
+    out: dict[str, Any] = {"file": os.fspath(path), "sha256": file_sha256(path)}
     if prony is not None:
         out.update(kind="prony", equilibrium_modulus_Pa=equilibrium_modulus)
     else:

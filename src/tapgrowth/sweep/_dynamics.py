@@ -138,8 +138,9 @@ def _parse_list(key: str, value: Any) -> tuple[float, ...]:
 
 
 @functools.lru_cache(maxsize=8)
-def _prony_file(path: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """(τ_i, G_i) of a Prony file (read once per process)."""
+def _prony_file(path: str, digest: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(τ_i, G_i) of a Prony file, read once per process and content (``digest``, its SHA-256,
+    is only part of the key: a file edited between two sweeps of one process is read again)."""
     from tapgrowth.materials import read_prony_file
 
     spectrum = read_prony_file(path)
@@ -150,6 +151,7 @@ def _model_lists(options: Mapping[str, Any]) -> dict[str, tuple[float, ...]]:
     """The flat inputs of :meth:`TappingSystem.from_flat` that the list options and the
     Prony file give: ``prony_times``, ``prony_moduli`` and the mode lists."""
     from tapgrowth.errors import DataError
+    from tapgrowth.fileio import file_sha256
     from tapgrowth.sweep.models import ConfigError
 
     out = {k: _parse_list(k, options[k]) for k in _LIST_OPTIONS if k in options}
@@ -157,7 +159,8 @@ def _model_lists(options: Mapping[str, Any]) -> dict[str, tuple[float, ...]]:
         if not isinstance(options["prony"], str):
             raise ConfigError(f"options.prony = {options['prony']!r}: must be a file name")
         try:
-            out["prony_times"], out["prony_moduli"] = _prony_file(options["prony"])
+            digest = file_sha256(options["prony"])
+            out["prony_times"], out["prony_moduli"] = _prony_file(options["prony"], digest)
         except (DataError, OSError) as exc:
             raise ConfigError(f"options.prony: {exc}") from None
     return out

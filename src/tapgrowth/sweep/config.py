@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from tapgrowth.fileio import file_sha256
 from tapgrowth.sweep.models import ConfigError, ModelAdapter, get_adapter
 from tapgrowth.units import UnitError, parse_quantity
 
@@ -62,10 +63,11 @@ class Axis:
 class SweepConfig:
     """A parsed sweep config.  Everything in SI; ``text`` is the TOML as written.
 
-    ``config_hash`` identifies what is computed (model, options, fixed values, axis values),
-    not how the file is formatted: reordering keys of [fixed] or writing ``"10nm"`` as
-    ``1e-8`` keeps the hash; changing any value, the model, an option or the axis order
-    changes it.
+    ``config_hash`` identifies what is computed (model, options, fixed values, axis values,
+    and the content of every file an option names), not how the file is formatted:
+    reordering keys of [fixed] or writing ``"10nm"`` as ``1e-8`` keeps the hash; changing any
+    value, the model, an option, the axis order or a byte of a spectrum file it reads changes
+    it (so a resumed sweep never mixes points computed from two versions of a file).
     """
 
     model: str
@@ -75,6 +77,9 @@ class SweepConfig:
     title: str = ""
     text: str = ""
     source: str = field(default="<string>", compare=False)
+    files: Mapping[str, str] = field(default_factory=dict)
+    """Option name -> SHA-256 (hex) of the file it names (the adapter's ``file_options``),
+    read when the config was parsed; empty if it names none."""
 
     @property
     def adapter(self) -> ModelAdapter:
@@ -90,13 +95,18 @@ class SweepConfig:
         return math.prod(self.shape)
 
     def canonical(self) -> dict[str, Any]:
-        """The content the hash is computed from (JSON-serialisable, floats exact)."""
-        return {
+        """The content the hash is computed from (JSON-serialisable, floats exact).  The
+        ``files`` entry appears only for a config that names files, so that the hash of every
+        other config is what it was before file contents were hashed."""
+        out: dict[str, Any] = {
             "model": self.model,
             "options": dict(sorted(self.options.items())),
             "fixed": {k: repr(float(v)) for k, v in sorted(self.fixed.items())},
             "axes": [[a.name, [repr(float(v)) for v in a.values]] for a in self.axes],
         }
+        if self.files:
+            out["files"] = dict(sorted(self.files.items()))
+        return out
 
     @property
     def config_hash(self) -> str:
@@ -152,7 +162,12 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
         adapter.check_options(options)
     except ValueError as exc:
         msg = str(exc)
-        raise err(msg if msg.startswith("options.") else f"options: {msg}") from None
+        raise err(msg if msg.startswith(("options.", "options:")) else f"options: {msg}") from None
+    files = {
+        k: _file_digest(options[k], f"options.{k}", err)
+        for k in adapter.file_options
+        if k in options
+    }
 
     fixed_raw = data.get("fixed", {})
     if not isinstance(fixed_raw, dict):
@@ -195,7 +210,18 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
         title=title,
         text=text,
         source=source,
+        files=files,
     )
+
+
+def _file_digest(path: Any, key: str, err: Any) -> str:
+    """SHA-256 (hex) of the bytes of the file ``path`` (relative: to the working directory)."""
+    if not isinstance(path, str):
+        raise err(f"{key} = {path!r}: must be a file name")
+    try:
+        return file_sha256(path)
+    except OSError as exc:
+        raise err(f"{key}: cannot read {path!r} ({exc.strerror or exc})") from None
 
 
 def _suggest(name: str, choices: Mapping[str, str]) -> str:

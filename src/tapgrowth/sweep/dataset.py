@@ -5,7 +5,8 @@ quantity of the model is a variable on the grid with ``units`` and ``long_name``
 (bool) and ``error`` (the reason, ``""`` where the point succeeded) record failures per point.
 Attributes: ``title``, ``model``, ``options`` and ``fixed_parameters`` (JSON, SI values with
 units), ``config_toml`` (the config as written), ``config_hash``, ``tapgrowth_version``,
-``n_points`` and ``n_failed``.
+``n_points`` and ``n_failed``; for a config whose options name files (a Prony or creep
+spectrum), ``option_files`` (JSON: option -> SHA-256 of the file read).
 
 The file format follows the suffix: ``.nc`` (netCDF-4 via h5netcdf), ``.zarr`` (a Zarr
 directory).  Files are written under a temporary name and renamed, so a reader never sees half
@@ -101,6 +102,8 @@ def build_dataset(config: SweepConfig, results: Sequence[PointResult]) -> xr.Dat
         "n_points": int(config.size),
         "n_failed": int(failed.sum()),
     }
+    if config.files:
+        attrs["option_files"] = json.dumps(dict(config.files), sort_keys=True)
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
 
 

@@ -91,6 +91,9 @@ class ModelAdapter:
     check_fixed : callable
         ``check_fixed(params)`` raises ValueError if the fixed parameters alone are invalid
         (a config error, reported before anything runs).
+    file_options : tuple of str
+        The options whose value is a file name (read by ``run``): a config's hash covers
+        each such file's content, not only its name (:class:`tapgrowth.sweep.SweepConfig`).
     """
 
     name: str
@@ -100,6 +103,7 @@ class ModelAdapter:
     run: RunFunction
     check_options: Callable[[Mapping[str, Any]], None] = field(default=_no_check)
     check_fixed: Callable[[Mapping[str, float]], None] = field(default=_no_check)
+    file_options: tuple[str, ...] = ()
 
 
 # ---------------------------------------------------------------- growth models
@@ -165,8 +169,15 @@ def _split_spectrum_options(
 
 @functools.lru_cache(maxsize=8)
 def _load_spectrum(
-    prony: str | None, equilibrium_modulus: float, creep: str | None, glassy_compliance: float
+    prony: str | None,
+    equilibrium_modulus: float,
+    creep: str | None,
+    glassy_compliance: float,
+    digest: str | None,
 ) -> Any:
+    """:func:`tapgrowth.materials.load_spectrum`, read once per process and file content:
+    ``digest`` (the SHA-256 of the file named) is only part of the key, so that a file edited
+    between two sweeps of one process is read again."""
     from tapgrowth.materials import load_spectrum
 
     return load_spectrum(prony, equilibrium_modulus, creep, glassy_compliance)
@@ -174,13 +185,20 @@ def _load_spectrum(
 
 def _spectrum_of(spec: Mapping[str, Any]) -> tuple[Any, Any]:
     """(CreepSpectrum or None, WLF or None) of the spectrum options."""
+    from tapgrowth.fileio import file_sha256
     from tapgrowth.materials import WLF
 
+    path = spec.get("prony", spec.get("creep_spectrum"))
+    try:
+        digest = None if path is None else file_sha256(path)
+    except OSError:
+        digest = None  # load_spectrum names the file that cannot be read
     spectrum = _load_spectrum(
         spec.get("prony"),
         float(spec.get("equilibrium_modulus", 0.0)),
         spec.get("creep_spectrum"),
         float(spec.get("glassy_compliance", 0.0)),
+        digest,
     )
     wlf = WLF.parse(spec["wlf"]) if "wlf" in spec else None
     if spectrum is None and (wlf is not None or spec):
@@ -243,6 +261,8 @@ def run_growth(
 
 def _growth_adapter(model: Any) -> ModelAdapter:
     """The sweep adapter of growth model ``model`` (a :class:`tapgrowth.growth.GrowthModel`)."""
+    from tapgrowth.materials import SPECTRUM_FILE_OPTIONS
+
     return ModelAdapter(
         name=model.name,
         title=f"{model.title} ({model.equations})",
@@ -251,6 +271,7 @@ def _growth_adapter(model: Any) -> ModelAdapter:
         run=functools.partial(run_growth, model.name),
         check_options=functools.partial(_check_growth_options, model.name),
         check_fixed=_check_growth_fixed,
+        file_options=SPECTRUM_FILE_OPTIONS,
     )
 
 
@@ -338,6 +359,7 @@ ADAPTERS: dict[str, ModelAdapter] = {
         run=run_dynamics,
         check_options=_check_dynamics_options,
         check_fixed=_check_dynamics_fixed,
+        file_options=("prony",),
     ),
 }
 
