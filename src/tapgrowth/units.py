@@ -133,8 +133,19 @@ def _scaled(magnitude: float, factor: float) -> float:
 def scale_to_si(unit: str, si_unit: str) -> float:
     """Factor that converts a value in ``unit`` (``"nm"``, ``"V"``) to ``si_unit``.
 
-    Used by file readers for column headers such as ``z [nm]``.
+    Used by file readers for column headers such as ``z [nm]``.  The unit itself or one SI
+    prefix before it is read without pint (as in :func:`parse_quantity`; the factors equal
+    pint's, checked in the tests), so that a file with SI or nm/ms/kHz headers is read
+    without building pint's registry (0.2 s).
     """
+    fast = _fast_factor(unit.strip(), si_unit)
+    if fast is not None:
+        return fast
+    return _pint_scale(unit, si_unit)
+
+
+def _pint_scale(unit: str, si_unit: str) -> float:
+    """The factor of :func:`scale_to_si`, from pint (the general path)."""
     ureg = _registry()
     try:
         return float(ureg.Quantity(1.0, unit).to(si_unit).magnitude)
