@@ -3,6 +3,7 @@
     PYTHONPATH=src python benchmarks/bench_inference.py [--repeats 3]
     PYTHONPATH=src python benchmarks/bench_inference.py --coverage a11 [--seeds 50]
     PYTHONPATH=src python benchmarks/bench_inference.py --coverage kv [--seeds 20]
+    PYTHONPATH=src python benchmarks/bench_inference.py --likelihood [--repeats 5]
 
 Speed: wall time of :func:`tapgrowth.analysis.inference.sample_posterior` with the default
 run (32 walkers × 3000 steps, 1000 burn-in) on the paper's Sec. IV regime (A_f = 36 nm,
@@ -14,6 +15,12 @@ time on an idle core), beside the targets (A11 < 10 s, kv < 2 min on 2 cores).  
 ``--repeats`` runs (kv: a third as many, at least one).  The χ² of all walkers of a step is
 one compiled call for both (:mod:`tapgrowth.analysis.linear_likelihood`,
 :mod:`tapgrowth.analysis.kv_likelihood`).
+
+Likelihood: the χ² of one parameter set (of 32 about the least-squares optimum, one call as
+the sampler makes it) for kv, map and kv-spectrum on the kv curve above, through the
+compiled loop (:func:`tapgrowth.analysis.kv_likelihood.nonlinear_chi2`) and through the
+registry's residual (:func:`tapgrowth.growth.simulate` per set) side by side: medians of
+``--repeats`` calls, and their ratio.
 
 Coverage: ``--seeds`` curves of known truth (seeds 100, 101, ...; the onset given; A11:
 300 points as in the test suite), the
@@ -114,6 +121,37 @@ def speed(repeats: int) -> None:
         )
 
 
+def likelihood(repeats: int) -> None:
+    import numpy as np
+
+    from tapgrowth.analysis.fitting import fit_curve
+    from tapgrowth.analysis.inference import _chi2_function, posterior_problem
+
+    c, t0 = kv_curve(0)
+    print("| model | compiled [ms/set] | through simulate [ms/set] | ratio |")
+    print("|---|---|---|---|")
+    for model in ("kv", "map", "kv-spectrum"):
+        fit = fit_curve(c, model, t0=t0, fix={"cutoff_distance": 3e-9})
+        problem = posterior_problem(fit)
+        fast = _chi2_function(problem)
+        assert fast is not problem.chi2, model
+        best = np.array([fit.value(n) for n in problem.free])
+        theta = best * (1 + 1e-3 * np.random.default_rng(0).standard_normal((32, len(best))))
+        fast(theta)
+        per_set = {}
+        for label, f in (("compiled", fast), ("simulate", problem.chi2)):
+            ts = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                f(theta)
+                ts.append(time.perf_counter() - t)
+            per_set[label] = statistics.median(ts) / len(theta) * 1e3
+        print(
+            f"| {model} | {per_set['compiled']:.3f} | {per_set['simulate']:.3f} | "
+            f"{per_set['simulate'] / per_set['compiled']:.2f} |"
+        )
+
+
 def coverage(model: str, seeds: int, **kw: Any) -> None:
     from scipy.stats import binom
 
@@ -150,9 +188,12 @@ def main() -> None:
     ap.add_argument("--walkers", type=int, default=None)
     ap.add_argument("--steps", type=int, default=None)
     ap.add_argument("--burn", type=int, default=None)
+    ap.add_argument("--likelihood", action="store_true", help="χ² per set, both ways")
     a = ap.parse_args()
     kw = {k: v for k, v in (("walkers", a.walkers), ("steps", a.steps), ("burn", a.burn)) if v}
-    if a.coverage:
+    if a.likelihood:
+        likelihood(max(3, a.repeats))
+    elif a.coverage:
         coverage(a.coverage, a.seeds or (50 if a.coverage == "a11" else 20), **kw)
     else:
         speed(a.repeats)

@@ -289,6 +289,16 @@ class CreepSpectrum:
             return math.inf
         return self.glassy_compliance + math.fsum(self.compliances)
 
+    @property
+    def mean_retardation_time(self) -> float:
+        """Σ J_i λ_i / Σ J_i [s]: the retardation times' compliance-weighted mean (the time
+        that :class:`tapgrowth.params.SpectrumPolymer` sets to its ``relaxation_time``);
+        ParameterError for a spectrum without an element."""
+        if not self.compliances:
+            raise ParameterError("creep spectrum: no retardation element, no mean time")
+        total = math.fsum(self.compliances)
+        return math.fsum(j * t for j, t in zip(self.compliances, self.times, strict=True)) / total
+
     def compliance(self, t: ArrayLike) -> NDArray[np.float64]:
         """J(t) at times t [s] ≥ 0."""
         tt = np.asarray(t, dtype=float)

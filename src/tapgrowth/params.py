@@ -492,9 +492,7 @@ class SpectrumPolymer(Polymer):
                 (self.relaxation_time * a,),
                 sp.glassy_compliance / je,
             )
-        total = math.fsum(sp.compliances)
-        mean = math.fsum(j * t for j, t in zip(sp.compliances, sp.times, strict=True)) / total
-        shift = self.relaxation_time / mean * a
+        shift = self.relaxation_time / sp.mean_retardation_time * a
         return (
             tuple(j / je for j in sp.compliances),
             tuple(t * shift for t in sp.times),

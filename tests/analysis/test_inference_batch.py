@@ -306,3 +306,52 @@ def test_compiled_linear_log_posterior_is_the_prior_box_and_chi2() -> None:
         np.testing.assert_allclose(
             linear_chi2(model, th, pr.t, pr.z, pr.sigma, AF, VP), pr.chi2(th), rtol=1e-12
         )
+
+
+#: kv-spectrum's registered shape (two equal elements a decade apart), three elements with a
+#: glassy part, one element (Eq. 9)
+CREEP_SHAPES = ("registered", "three-glassy", "one")
+
+
+def _creep_shape(name: str) -> Any:
+    from tapgrowth.materials import CreepSpectrum
+
+    if name == "registered":
+        return CreepSpectrum((1.0, 1.0), (1.0, 10.0))
+    if name == "three-glassy":
+        return CreepSpectrum((0.5, 1.0, 2.0), (1e-5, 1e-4, 1e-3), glassy_compliance=0.3)
+    return CreepSpectrum((1.0,), (7.0,))
+
+
+@pytest.mark.parametrize("shape_name", CREEP_SHAPES)
+@pytest.mark.parametrize("growth", ["kv", "map"])
+def test_compiled_chi2_of_a_creep_shape_equals_the_registry(growth: str, shape_name: str) -> None:
+    """The compiled loop for a creep shape (the models of spectrum_fit_model, kv-spectrum
+    among them) against the model's own residual through simulate() and SpectrumPolymer;
+    the sampler takes the compiled path; a one-element shape is Eq. 9's kv/map model."""
+    from tapgrowth.analysis.fit_models import FitProblem, spectrum_fit_model
+    from tapgrowth.analysis.inference import _chi2_function
+
+    shape = _creep_shape(shape_name)
+    c, t0 = _kv_curve(growth)
+    fit = fit_curve(c, growth, t0=t0, fix={"cutoff_distance": 3e-9})
+    pr = posterior_problem(fit)
+    model = spectrum_fit_model(shape, name=f"{growth}-shape", model=growth)
+    problem = FitProblem(model, pr.t, pr.z, pr.sigma, pr.context, {})
+    rng = np.random.default_rng(3)
+    best = np.array([fit.value(n) for n in pr.free])
+    th = best * (1 + 0.25 * rng.standard_normal((12, 4)))
+    th[:, 2] = np.abs(th[:, 2])
+    got = nonlinear_chi2(growth, th, pr.t, pr.z, pr.sigma, AF, VP, spectrum=shape)
+    want = problem.chi2(th)
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    fast = _chi2_function(problem)
+    assert fast is not problem.chi2
+    np.testing.assert_array_equal(fast(th), got)
+    if shape_name == "one":
+        kv = nonlinear_chi2(growth, th, pr.t, pr.z, pr.sigma, AF, VP)
+        np.testing.assert_allclose(got, kv, rtol=1e-12)
+    bad = np.array([[20e-6, 143e-6, 3e-9, 1.0], [20e-9, -1e-6, 3e-9, 1.0]])
+    assert np.all(
+        np.isinf(nonlinear_chi2(growth, bad, pr.t, pr.z, pr.sigma, AF, VP, spectrum=shape))
+    )

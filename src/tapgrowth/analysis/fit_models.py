@@ -176,6 +176,12 @@ class FitModel:
     with_spectrum : callable or None
         ``with_spectrum(shape) -> FitModel``: the same model for another creep-spectrum shape
         (what :func:`spectrum_shape` uses); None for a model that takes no spectrum.
+    growth_model : str or None
+        ``"kv"`` or ``"map"`` for a model whose function is that growth model run through
+        :func:`tapgrowth.growth.simulate` with parameters (J0·F_ext, τN, d_c, α) (kv, map and
+        the models of :func:`spectrum_fit_model`): a posterior sampler then evaluates all its
+        walkers in one compiled call (:mod:`tapgrowth.analysis.kv_likelihood`).  None: the
+        model's own function.
     """
 
     name: str
@@ -192,6 +198,7 @@ class FitModel:
     )
     spectrum: CreepSpectrum | None = None
     with_spectrum: Callable[[CreepSpectrum], FitModel] | None = None
+    growth_model: str | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -338,14 +345,12 @@ def spectrum_record(shape: CreepSpectrum) -> dict[str, Any]:
     ``mean_retardation_time_s`` Σ J_i λ_i/Σ J_i [s] (the fitted τ_N multiplies every λ_i by
     τ_N over it) and ``digest`` (:func:`spectrum_digest`)."""
     je = shape.equilibrium_compliance
-    total = math.fsum(shape.compliances)
-    mean = math.fsum(j * t for j, t in zip(shape.compliances, shape.times, strict=True)) / total
     return {
         "elements": len(shape.times),
         "retardation_times_s": list(shape.times),
         "weights": [j / je for j in shape.compliances],
         "glassy_weight": shape.glassy_compliance / je,
-        "mean_retardation_time_s": mean,
+        "mean_retardation_time_s": shape.mean_retardation_time,
         "digest": spectrum_digest(shape),
     }
 
@@ -668,6 +673,7 @@ register_fit_model(
         _NONLINEAR_PARAMETERS,
         _nonlinear_z("kv"),
         _nonlinear_guess,
+        growth_model="kv",
     )
 )
 register_fit_model(
@@ -678,6 +684,7 @@ register_fit_model(
         _NONLINEAR_PARAMETERS,
         _nonlinear_z("map"),
         _nonlinear_guess,
+        growth_model="map",
     )
 )
 
@@ -738,6 +745,8 @@ def spectrum_fit_model(
     identifiable (:class:`tapgrowth.params.SpectrumPolymer`).  Register it with
     :func:`register_fit_model`."""
     _check_shape(shape)
+    if model not in ("kv", "map"):
+        raise ParameterError(f"model = {model!r}: must be one of kv, map")
 
     def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
         return _spectrum_z(
@@ -777,6 +786,7 @@ def spectrum_fit_model(
         _nonlinear_guess,
         spectrum=shape,
         with_spectrum=functools.partial(spectrum_fit_model, name=name, model=model),
+        growth_model=model,
     )
 
 

@@ -142,7 +142,8 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
     """χ²(θ) for arrays of parameter sets ``(n, k)``: one compiled call for all of them —
     the closed form for a11/a9 with every parameter free
     (:mod:`tapgrowth.analysis.linear_likelihood`), the core's integrator in a compiled loop
-    for kv/map (:mod:`tapgrowth.analysis.kv_likelihood`, the fixed parameters filled in) —
+    for the models of a growth model (kv, map and their creep-shape forms such as
+    kv-spectrum: :mod:`tapgrowth.analysis.kv_likelihood`, the fixed parameters filled in) —
     else the problem's own vectorised residual."""
     from tapgrowth.analysis.kv_likelihood import (
         NONLINEAR_MODELS,
@@ -168,7 +169,8 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
             )
 
         return fast
-    if name in NONLINEAR_MODELS and problem.model.names == PARAMETERS:
+    growth = problem.model.growth_model
+    if growth is not None and growth in NONLINEAR_MODELS and problem.model.names == PARAMETERS:
         setup = make_setup(problem.t, ctx.free_amplitude, ctx.piezo_velocity)
         free_cols = [PARAMETERS.index(n) for n in problem.free]
         full0 = np.array([problem.fixed.get(n, math.nan) for n in PARAMETERS])
@@ -178,7 +180,7 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
             full = np.repeat(full0[None, :], th.shape[0], axis=0)
             full[:, free_cols] = th
             return nonlinear_chi2(
-                name,
+                growth,
                 full,
                 problem.t,
                 problem.z,
@@ -186,6 +188,7 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
                 ctx.free_amplitude,
                 ctx.piezo_velocity,
                 setup,
+                problem.model.spectrum,
             )
 
         return nonlinear

@@ -1,6 +1,8 @@
 """χ² of the nonlinear fit models (``kv``: the continuous Kelvin-Voigt model; ``map``: the
-cycle map of Eqs. 12-14, elapsed reading) for many parameter sets in one compiled call: the
-log-likelihood a posterior sampler evaluates for every walker of every step.
+cycle map of Eqs. 12-14, elapsed reading; and both for a creep spectrum of fixed shape, the
+models of :func:`tapgrowth.analysis.fit_models.spectrum_fit_model` such as ``kv-spectrum``)
+for many parameter sets in one compiled call: the log-likelihood a posterior sampler
+evaluates for every walker of every step.
 
 The model is the one the registry's function evaluates
 (:func:`tapgrowth.analysis.fit_models` ``kv`` / ``map``): for each parameter set
@@ -10,7 +12,13 @@ J0·F_ext τ_res(A_f − z)/T, z = h − v_p t, exact residence of Eq. 12) or
 :func:`tapgrowth.growth.cyclemap.run_map` — with the defaults of
 :func:`tapgrowth.growth.simulate` used there (rectangular static force, physical
 continuation, ``on_collapse="saturate"``, no Derjaguin factor, contact stiffness), for
-``duration = max(t_last, 2T)`` with T the default drive period; then h interpolated
+``duration = max(t_last, 2T)`` with T the default drive period.  For a creep shape
+(:class:`tapgrowth.params.SpectrumPolymer`) the integrator is
+:func:`~tapgrowth.growth.continuous.run_continuous_spectrum` or
+:func:`~tapgrowth.growth.cyclemap.run_map_spectrum`, with the shape's weights w_i = J_i/J_e
+and w_g = J_g/J_e and its times shifted to the set's τN, λ_i = t_i τN/t̄ (t̄ the shape's
+mean retardation time; λ = τN for one element), as
+:meth:`~tapgrowth.params.SpectrumPolymer.creep_elements` computes them.  Then h interpolated
 linearly at the data times (``np.interp``) and z_model = h − α v_p t,
 r = (z − z_model)/σ, a non-finite residual counted as 1e6 σ, as in
 :meth:`~tapgrowth.analysis.fit_models.FitProblem.residual`.  What the compiled loop saves
@@ -34,9 +42,10 @@ from numpy.typing import NDArray
 
 from tapgrowth._jit import numba
 from tapgrowth.errors import ParameterError
-from tapgrowth.growth.continuous import run_continuous
-from tapgrowth.growth.cyclemap import READINGS, run_map
+from tapgrowth.growth.continuous import run_continuous, run_continuous_spectrum
+from tapgrowth.growth.cyclemap import READINGS, run_map, run_map_spectrum
 from tapgrowth.growth.source import SP_CUTOFF, SP_GAIN, pack_source
+from tapgrowth.materials import CreepSpectrum
 
 __all__ = ["NONLINEAR_MODELS", "PARAMETERS", "nonlinear_chi2", "valid_ranges"]
 
@@ -51,22 +60,26 @@ PARAMETERS = ("j0_fext", "relaxation_time", "cutoff_distance", "alpha")
 @numba.njit(cache=True)
 def _chi2(
     theta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    lo_inclusive: NDArray[np.bool_],
-    t: FloatArray,
-    z: FloatArray,
-    sigma: float,
+    bounds: tuple[FloatArray, FloatArray, NDArray[np.bool_]],
+    data: tuple[FloatArray, FloatArray, float],
     sp0: FloatArray,
     n_cycles: int,
     period: float,
     vp: float,
     model: int,
     reading: int,
+    spectrum: tuple[FloatArray, FloatArray, float, float],
 ) -> FloatArray:  # pragma: no cover - compiled
+    """χ² of every row of ``theta``; ``spectrum`` = (w_i, shape times t_i, w_g, t̄) with no
+    element for Eq. 9's single Kelvin-Voigt element (see the module's docstring)."""
+    lo, hi, lo_inclusive = bounds
+    t, z, sigma = data
+    weights, shape_times, glassy_weight, mean_time = spectrum
+    n_elements = weights.shape[0]
     n = theta.shape[0]
     out = np.empty(n)
     sp = sp0.copy()
+    lam = np.empty(n_elements)
     for i in range(n):
         ok = True
         for k in range(3):
@@ -84,13 +97,29 @@ def _chi2(
         j0, tau, dc, alpha = theta[i, 0], theta[i, 1], theta[i, 2], theta[i, 3]
         sp[SP_GAIN] = j0
         sp[SP_CUTOFF] = dc
-        if model == 0:
+        if n_elements == 1:  # the mean retardation time is the element's own
+            lam[0] = tau
+        elif n_elements > 1:
+            shift = tau / mean_time
+            for k in range(n_elements):
+                lam[k] = shape_times[k] * shift
+        if model == 0 and n_elements == 0:
             m, tk, hk, _, _, _, _, _ = run_continuous(
                 n_cycles, 0, period, tau, vp, sp, 0, 0, False, True
             )
             hm = np.interp(t, tk[: m + 1], hk[: m + 1])
-        else:
+        elif model == 0:
+            m, tk, hk, _, _, _, _, _, _ = run_continuous_spectrum(
+                n_cycles, 0, period, weights, lam, glassy_weight, vp, sp, 0, 0, False, True
+            )
+            hm = np.interp(t, tk[: m + 1], hk[: m + 1])
+        elif n_elements == 0:
             m, hk, _, _, _, _ = run_map(n_cycles, period, tau, vp, sp, 0, 0, reading, False, True)
+            hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
+        else:
+            m, hk, _, _, _, _ = run_map_spectrum(
+                n_cycles, period, weights, lam, glassy_weight, vp, sp, 0, 0, reading, False, True
+            )
             hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
         slope = alpha * vp
         acc = 0.0
@@ -156,11 +185,15 @@ def nonlinear_chi2(
     free_amplitude: float,
     piezo_velocity: float,
     setup: Any = None,
+    spectrum: CreepSpectrum | None = None,
 ) -> FloatArray:
     """χ² of ``model`` (``kv`` or ``map``) for parameter sets ``theta`` of shape (n, 4)
     (J0·F_ext [m], τN [s], d_c [m], α [1]: :data:`PARAMETERS`) on the points (t [s], z [m],
-    σ [m]): shape (n,); +∞ for a set outside :func:`valid_ranges`.  ``setup``: the object
-    :func:`make_setup` returns for these points (built here when None)."""
+    σ [m]): shape (n,); +∞ for a set outside :func:`valid_ranges`.  ``spectrum``: a creep
+    shape (:class:`tapgrowth.materials.CreepSpectrum`, as a model of
+    :func:`~tapgrowth.analysis.fit_models.spectrum_fit_model` takes it), None for Eq. 9.
+    ``setup``: the object :func:`make_setup` returns for these points (built here when
+    None)."""
     if model not in NONLINEAR_MODELS:
         raise ParameterError(f"model = {model!r}: must be one of {', '.join(NONLINEAR_MODELS)}")
     tt = np.ascontiguousarray(t, dtype=np.float64)
@@ -168,23 +201,36 @@ def nonlinear_chi2(
     th = np.ascontiguousarray(np.atleast_2d(theta), dtype=np.float64)
     if th.shape[-1] != len(PARAMETERS):
         raise ParameterError(f"theta: shape {th.shape}, expected (n, 4) for {PARAMETERS}")
-    lo, hi, inc = s.ranges
     return np.asarray(
         _chi2(
             th,
-            lo,
-            hi,
-            inc,
-            tt,
-            np.ascontiguousarray(z, dtype=np.float64),
-            float(sigma),
+            s.ranges,
+            (tt, np.ascontiguousarray(z, dtype=np.float64), float(sigma)),
             s.sp0,
             s.n_cycles,
             s.period,
             float(piezo_velocity),
             NONLINEAR_MODELS[model],
             READINGS["elapsed"],
+            _spectrum_arrays(spectrum),
         )
+    )
+
+
+def _spectrum_arrays(shape: CreepSpectrum | None) -> tuple[FloatArray, FloatArray, float, float]:
+    """(w_i, t_i, w_g, t̄) of a creep shape for :func:`_chi2`, the weights as
+    :meth:`~tapgrowth.params.SpectrumPolymer.creep_elements` computes them; no element for
+    None (Eq. 9)."""
+    from tapgrowth.params import SpectrumPolymer
+
+    if shape is None:
+        return np.empty(0), np.empty(0), 0.0, 1.0
+    weights, _, glassy = SpectrumPolymer(spectrum=shape).creep_elements()
+    return (
+        np.array(weights, dtype=np.float64),
+        np.array(shape.times, dtype=np.float64),
+        float(glassy),
+        float(shape.mean_retardation_time),
     )
 
 
