@@ -857,12 +857,10 @@ def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> Fit
         shape = _element_shape(js, lam)
         if shape is None:
             return np.full(np.shape(t), np.nan)
-        total = math.fsum(shape.compliances)
-        mean = math.fsum(j * x for j, x in zip(shape.compliances, shape.times, strict=True))
         return _spectrum_z(
             shape,
-            total,
-            mean / total,
+            math.fsum(shape.compliances),
+            shape.mean_retardation_time,
             values["cutoff_distance"],
             values["alpha"],
             t,
