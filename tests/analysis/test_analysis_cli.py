@@ -209,3 +209,29 @@ def test_bad_fix_exit_2(csv_file):
         "gamma=1",
     )
     assert r.exit_code == 2 and "gamma" in r.output
+
+
+def test_fit_text_warns_when_least_squares_did_not_converge(csv_file, monkeypatch):
+    """A converged fit prints no warning; one the minimiser gave up on (lmfit's success
+    False, as MINPACK's 'tolerance too small') says so, with the minimiser's message."""
+    import dataclasses
+
+    import tapgrowth.analysis.fitting as fitting
+
+    args = ("fit", csv_file, "--model", "a11", "--free-amplitude", "36nm")
+    ok = run(*args, "--piezo-velocity", "400nm/s")
+    assert ok.exit_code == 0 and "WARNING" not in ok.output, ok.output
+    real = fitting.fit_curve
+
+    def unconverged(*a, **k):
+        res = real(*a, **k)
+        return dataclasses.replace(
+            res, success=False, message="Tolerance seems\n to be too small."
+        )
+
+    monkeypatch.setattr(fitting, "fit_curve", unconverged)
+    r = run(*args, "--piezo-velocity", "400nm/s")
+    assert r.exit_code == 0, r.output
+    warning = [line for line in r.output.splitlines() if line.startswith("WARNING")]
+    assert len(warning) == 1 and "stopped before converging" in warning[0]
+    assert "(Tolerance seems to be too small.)" in warning[0]

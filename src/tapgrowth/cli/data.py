@@ -773,6 +773,12 @@ def _fit_one(
             "fixed" if not v["vary"] else ("± -" if v["stderr"] is None else f"± {v['stderr']:.4g}")
         )
         click.echo(f"  {k:{w}s} = {v['value']:.6g} {se} {v['unit']}")
+    if not res.success:
+        click.echo(
+            "WARNING: the least-squares fit stopped before converging "
+            f"({' '.join(res.message.split()) or 'no reason given'}): the values may not be the "
+            "optimum; --method mcmc explores the likelihood, --t0 or --fix may help"
+        )
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json))
     if ident is not None:
