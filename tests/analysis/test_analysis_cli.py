@@ -225,9 +225,7 @@ def test_fit_text_warns_when_least_squares_did_not_converge(csv_file, monkeypatc
 
     def unconverged(*a, **k):
         res = real(*a, **k)
-        return dataclasses.replace(
-            res, success=False, message="Tolerance seems\n to be too small."
-        )
+        return dataclasses.replace(res, success=False, message="Tolerance seems\n to be too small.")
 
     monkeypatch.setattr(fitting, "fit_curve", unconverged)
     r = run(*args, "--piezo-velocity", "400nm/s")
