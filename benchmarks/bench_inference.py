@@ -17,7 +17,7 @@ one compiled call for both (:mod:`tapgrowth.analysis.linear_likelihood`,
 :mod:`tapgrowth.analysis.kv_likelihood`).
 
 Likelihood: the χ² of one parameter set (of 32 about the least-squares optimum, one call as
-the sampler makes it) for kv, map and kv-spectrum on the kv curve above, through the
+the sampler makes it) for kv, map, kv-spectrum and kv2 on the kv curve above, through the
 compiled loop (:func:`tapgrowth.analysis.kv_likelihood.nonlinear_chi2`) and through the
 registry's residual (:func:`tapgrowth.growth.simulate` per set) side by side: medians of
 ``--repeats`` calls, and their ratio.
@@ -130,7 +130,7 @@ def likelihood(repeats: int) -> None:
     c, t0 = kv_curve(0)
     print("| model | compiled [ms/set] | through simulate [ms/set] | ratio |")
     print("|---|---|---|---|")
-    for model in ("kv", "map", "kv-spectrum"):
+    for model in ("kv", "map", "kv-spectrum", "kv2"):
         fit = fit_curve(c, model, t0=t0, fix={"cutoff_distance": 3e-9})
         problem = posterior_problem(fit)
         fast = _chi2_function(problem)

@@ -344,6 +344,7 @@ def test_compiled_chi2_of_a_creep_shape_equals_the_registry(growth: str, shape_n
     th[:, 2] = np.abs(th[:, 2])
     got = nonlinear_chi2(growth, th, pr.t, pr.z, pr.sigma, AF, VP, spectrum=shape)
     want = problem.chi2(th)
+    assert np.all(np.isfinite(want)) and np.ptp(want) > 0
     np.testing.assert_allclose(got, want, rtol=1e-12)
     fast = _chi2_function(problem)
     assert fast is not problem.chi2
@@ -355,3 +356,43 @@ def test_compiled_chi2_of_a_creep_shape_equals_the_registry(growth: str, shape_n
     assert np.all(
         np.isinf(nonlinear_chi2(growth, bad, pr.t, pr.z, pr.sigma, AF, VP, spectrum=shape))
     )
+
+
+@pytest.mark.parametrize(("growth", "n"), [("kv", 2), ("kv", 3), ("kv", 1), ("map", 2)])
+def test_compiled_chi2_of_an_element_model_equals_the_registry(growth: str, n: int) -> None:
+    """The element models (kv2 …: every element's amplitude and time free) through the
+    compiled loop, each set's elements from ``creep_sets``, against the model's own residual;
+    a set whose ratio is exactly 1 (two elements merged into one) included."""
+    from tapgrowth.analysis.fit_models import FitProblem, element_fit_model
+    from tapgrowth.analysis.inference import _chi2_function
+
+    c, t0 = _kv_curve(growth)
+    fit = fit_curve(c, growth, t0=t0, fix={"cutoff_distance": 3e-9})
+    pr = posterior_problem(fit)
+    model = element_fit_model(n, growth)
+    problem = FitProblem(model, pr.t, pr.z, pr.sigma, pr.context, {})
+    kv = {name: fit.value(name) for name in ("j0_fext", "relaxation_time", "alpha")}
+    start = {f"j0_fext_{i}": kv["j0_fext"] / n for i in range(1, n + 1)}
+    start["relaxation_time_1"] = kv["relaxation_time"] / 3.0
+    start.update({f"relaxation_time_ratio_{i}": 4.0 for i in range(2, n + 1)})
+    start.update(cutoff_distance=3e-9, alpha=kv["alpha"])
+    base = np.array([start[name] for name in model.names])
+    rng = np.random.default_rng(4)
+    th = base * (1 + 0.2 * rng.standard_normal((10, base.size)))
+    ratios = [model.names.index(f"relaxation_time_ratio_{i}") for i in range(2, n + 1)]
+    th[:, ratios] = np.maximum(th[:, ratios], 1.0)
+    if ratios:
+        th[0, ratios[0]] = 1.0  # merged
+    want = problem.chi2(th)
+    assert np.all(np.isfinite(want)) and np.ptp(want) > 0
+    fast = _chi2_function(problem)
+    assert fast is not problem.chi2
+    np.testing.assert_allclose(fast(th), want, rtol=1e-12)
+    if n == 1:  # one element: the kv/map model's own parameters
+        kv_th = th[:, [0, 1, 2, 3]]
+        np.testing.assert_allclose(
+            fast(th), nonlinear_chi2(growth, kv_th, pr.t, pr.z, pr.sigma, AF, VP), rtol=1e-12
+        )
+    bad = th[:2].copy()
+    bad[:, 0] = -1e-9  # a negative amplitude: no model value, rejected
+    assert np.all(np.isinf(fast(bad)))

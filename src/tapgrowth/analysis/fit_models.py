@@ -182,6 +182,12 @@ class FitModel:
         the models of :func:`spectrum_fit_model`): a posterior sampler then evaluates all its
         walkers in one compiled call (:mod:`tapgrowth.analysis.kv_likelihood`).  None: the
         model's own function.
+    creep_sets : callable or None
+        For a model of a growth model whose parameters are not (J0·F_ext, τN, d_c, α) (the
+        element models): ``creep_sets(theta) -> (core, elements)``, for parameter sets θ
+        (n, k) in the model's order the compiled likelihood's inputs — ``core`` (n, 4) =
+        (J0·F_ext [m], τN [s], d_c [m], α), NaN in a set the model has no value for, and
+        ``elements`` (:data:`tapgrowth.analysis.kv_likelihood.CreepSets`).
     """
 
     name: str
@@ -199,6 +205,7 @@ class FitModel:
     spectrum: CreepSpectrum | None = None
     with_spectrum: Callable[[CreepSpectrum], FitModel] | None = None
     growth_model: str | None = None
+    creep_sets: Callable[[FloatArray], tuple[FloatArray, Any]] | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -849,12 +856,15 @@ def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> Fit
     amplitudes = tuple(f"j0_fext_{i}" for i in range(1, n + 1))
     ratios = tuple(f"relaxation_time_ratio_{i}" for i in range(2, n + 1))
 
-    def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
+    def shape_of(values: Mapping[str, float]) -> CreepSpectrum | None:
         js = [float(values[a]) for a in amplitudes]
         lam = [float(values["relaxation_time_1"])]
         for r in ratios:
             lam.append(lam[-1] * float(values[r]))
-        shape = _element_shape(js, lam)
+        return _element_shape(js, lam)
+
+    def z(t: FloatArray, values: Mapping[str, float], ctx: FitContext) -> FloatArray:
+        shape = shape_of(values)
         if shape is None:
             return np.full(np.shape(t), np.nan)
         return _spectrum_z(
@@ -867,6 +877,34 @@ def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> Fit
             ctx,
             model,
         )
+
+    def creep_sets(theta: FloatArray) -> tuple[FloatArray, Any]:
+        """(core, elements) of parameter sets θ for the compiled likelihood: each set's
+        shape as ``z`` builds it, its elements as the growth model's SpectrumPolymer
+        computes them (amplitude Σ J_i F_ext, mean time Σ J_i λ_i/Σ J_i)."""
+        from tapgrowth.params import SpectrumPolymer
+
+        th = np.atleast_2d(np.asarray(theta, dtype=np.float64))
+        k = th.shape[0]
+        core = np.full((k, 4), np.nan)
+        w, lam, wg = np.zeros((k, n)), np.ones((k, n)), np.zeros(k)
+        counts = np.zeros(k, dtype=np.int64)
+        names = [p.name for p in parameters]
+        for row in range(k):
+            values = dict(zip(names, (float(v) for v in th[row]), strict=True))
+            shape = shape_of(values)
+            if shape is None:
+                continue
+            total, mean = math.fsum(shape.compliances), shape.mean_retardation_time
+            try:
+                pol = SpectrumPolymer(spectrum=shape, j0_fext=total, relaxation_time=mean)
+            except ParameterError:  # outside the polymer's ranges: no model value
+                continue
+            ws, ls, g = pol.creep_elements()
+            m = len(ws)
+            w[row, :m], lam[row, :m], wg[row], counts[row] = ws, ls, g, m
+            core[row] = (total, mean, values["cutoff_distance"], values["alpha"])
+        return core, (w, lam, wg, counts)
 
     z.__doc__ = f"z = h − α v_p t with h of the {model} model for {n} free creep elements [m]."
 
@@ -927,6 +965,8 @@ def element_fit_model(n: int, model: str = "kv", name: str | None = None) -> Fit
         tuple(parameters),
         z,
         guess,
+        growth_model=model,
+        creep_sets=creep_sets,
     )
 
 

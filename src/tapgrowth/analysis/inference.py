@@ -170,25 +170,29 @@ def _chi2_function(problem: FitProblem) -> Callable[[FloatArray], FloatArray]:
 
         return fast
     growth = problem.model.growth_model
-    if growth is not None and growth in NONLINEAR_MODELS and problem.model.names == PARAMETERS:
+    sets = problem.model.creep_sets
+    names = problem.model.names
+    if growth is not None and growth in NONLINEAR_MODELS and (names == PARAMETERS or sets):
         setup = make_setup(problem.t, ctx.free_amplitude, ctx.piezo_velocity)
-        free_cols = [PARAMETERS.index(n) for n in problem.free]
-        full0 = np.array([problem.fixed.get(n, math.nan) for n in PARAMETERS])
+        free_cols = [names.index(n) for n in problem.free]
+        full0 = np.array([problem.fixed.get(n, math.nan) for n in names])
 
         def nonlinear(theta: FloatArray) -> FloatArray:
             th = np.atleast_2d(np.asarray(theta, dtype=np.float64))
             full = np.repeat(full0[None, :], th.shape[0], axis=0)
             full[:, free_cols] = th
+            core, elements = sets(full) if sets is not None else (full, None)
             return nonlinear_chi2(
                 growth,
-                full,
+                core,
                 problem.t,
                 problem.z,
                 problem.sigma,
                 ctx.free_amplitude,
                 ctx.piezo_velocity,
                 setup,
-                problem.model.spectrum,
+                problem.model.spectrum if sets is None else None,
+                elements,
             )
 
         return nonlinear

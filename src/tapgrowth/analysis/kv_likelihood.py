@@ -47,7 +47,14 @@ from tapgrowth.growth.cyclemap import READINGS, run_map, run_map_spectrum
 from tapgrowth.growth.source import SP_CUTOFF, SP_GAIN, pack_source
 from tapgrowth.materials import CreepSpectrum
 
-__all__ = ["NONLINEAR_MODELS", "PARAMETERS", "nonlinear_chi2", "valid_ranges"]
+__all__ = [
+    "NONLINEAR_MODELS",
+    "PARAMETERS",
+    "CreepSets",
+    "nonlinear_chi2",
+    "shape_sets",
+    "valid_ranges",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -68,18 +75,18 @@ def _chi2(
     vp: float,
     model: int,
     reading: int,
-    spectrum: tuple[FloatArray, FloatArray, float, float],
+    creep: tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]],
 ) -> FloatArray:  # pragma: no cover - compiled
-    """χ² of every row of ``theta``; ``spectrum`` = (w_i, shape times t_i, w_g, t̄) with no
-    element for Eq. 9's single Kelvin-Voigt element (see the module's docstring)."""
+    """χ² of every row of ``theta``; ``creep`` = (w_i, λ_i [s], w_g, element count) of each
+    set, arrays (n, m), (n, m), (n,), (n,); m = 0 for Eq. 9's single Kelvin-Voigt element
+    (see the module's docstring)."""
     lo, hi, lo_inclusive = bounds
     t, z, sigma = data
-    weights, shape_times, glassy_weight, mean_time = spectrum
-    n_elements = weights.shape[0]
+    weights, times, glassy, counts = creep
+    spectrum = weights.shape[1] > 0
     n = theta.shape[0]
     out = np.empty(n)
     sp = sp0.copy()
-    lam = np.empty(n_elements)
     for i in range(n):
         ok = True
         for k in range(3):
@@ -97,28 +104,26 @@ def _chi2(
         j0, tau, dc, alpha = theta[i, 0], theta[i, 1], theta[i, 2], theta[i, 3]
         sp[SP_GAIN] = j0
         sp[SP_CUTOFF] = dc
-        if n_elements == 1:  # the mean retardation time is the element's own
-            lam[0] = tau
-        elif n_elements > 1:
-            shift = tau / mean_time
-            for k in range(n_elements):
-                lam[k] = shape_times[k] * shift
-        if model == 0 and n_elements == 0:
+        if spectrum:
+            m_i = counts[i]
+            w = np.ascontiguousarray(weights[i, :m_i])
+            lam = np.ascontiguousarray(times[i, :m_i])
+        if model == 0 and not spectrum:
             m, tk, hk, _, _, _, _, _ = run_continuous(
                 n_cycles, 0, period, tau, vp, sp, 0, 0, False, True
             )
             hm = np.interp(t, tk[: m + 1], hk[: m + 1])
         elif model == 0:
             m, tk, hk, _, _, _, _, _, _ = run_continuous_spectrum(
-                n_cycles, 0, period, weights, lam, glassy_weight, vp, sp, 0, 0, False, True
+                n_cycles, 0, period, w, lam, glassy[i], vp, sp, 0, 0, False, True
             )
             hm = np.interp(t, tk[: m + 1], hk[: m + 1])
-        elif n_elements == 0:
+        elif not spectrum:
             m, hk, _, _, _, _ = run_map(n_cycles, period, tau, vp, sp, 0, 0, reading, False, True)
             hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
         else:
             m, hk, _, _, _, _ = run_map_spectrum(
-                n_cycles, period, weights, lam, glassy_weight, vp, sp, 0, 0, reading, False, True
+                n_cycles, period, w, lam, glassy[i], vp, sp, 0, 0, reading, False, True
             )
             hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
         slope = alpha * vp
@@ -176,6 +181,11 @@ class _Setup:
         self.ranges = valid_ranges()
 
 
+#: the creep elements of parameter sets, as :func:`_chi2` takes them: weights w_i and
+#: retardation times λ_i [s] (n, m), glassy weights w_g (n,) and element counts (n,)
+CreepSets = tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]]
+
+
 def nonlinear_chi2(
     model: str,
     theta: FloatArray,
@@ -186,21 +196,39 @@ def nonlinear_chi2(
     piezo_velocity: float,
     setup: Any = None,
     spectrum: CreepSpectrum | None = None,
+    elements: CreepSets | None = None,
 ) -> FloatArray:
     """χ² of ``model`` (``kv`` or ``map``) for parameter sets ``theta`` of shape (n, 4)
     (J0·F_ext [m], τN [s], d_c [m], α [1]: :data:`PARAMETERS`) on the points (t [s], z [m],
-    σ [m]): shape (n,); +∞ for a set outside :func:`valid_ranges`.  ``spectrum``: a creep
-    shape (:class:`tapgrowth.materials.CreepSpectrum`, as a model of
-    :func:`~tapgrowth.analysis.fit_models.spectrum_fit_model` takes it), None for Eq. 9.
-    ``setup``: the object :func:`make_setup` returns for these points (built here when
-    None)."""
+    σ [m]): shape (n,); +∞ for a set outside :func:`valid_ranges`.  The polymer: Eq. 9 by
+    default; ``spectrum``, a creep shape (:class:`tapgrowth.materials.CreepSpectrum`, as a
+    model of :func:`~tapgrowth.analysis.fit_models.spectrum_fit_model` takes it) shifted to
+    each set's τN (:func:`shape_sets`); or ``elements``, each set's own creep elements
+    (:data:`CreepSets`: what an element model's ``FitModel.creep_sets`` gives; τN is then
+    only checked against its range).  ``setup``: the object :func:`make_setup` returns for
+    these points (built here when None)."""
     if model not in NONLINEAR_MODELS:
         raise ParameterError(f"model = {model!r}: must be one of {', '.join(NONLINEAR_MODELS)}")
+    if spectrum is not None and elements is not None:
+        raise ParameterError("nonlinear_chi2: give spectrum or elements, not both")
     tt = np.ascontiguousarray(t, dtype=np.float64)
     s = setup if setup is not None else make_setup(tt, free_amplitude, piezo_velocity)
     th = np.ascontiguousarray(np.atleast_2d(theta), dtype=np.float64)
     if th.shape[-1] != len(PARAMETERS):
         raise ParameterError(f"theta: shape {th.shape}, expected (n, 4) for {PARAMETERS}")
+    w, lam, wg, counts = elements if elements is not None else shape_sets(spectrum, th[:, 1])
+    n = th.shape[0]
+    if np.shape(w) != np.shape(lam) or len(w) != n or np.shape(wg) != (n,) or len(counts) != n:
+        raise ParameterError(
+            f"elements: shapes {np.shape(w)}, {np.shape(lam)}, {np.shape(wg)}, "
+            f"{np.shape(counts)} for {n} parameter sets"
+        )
+    creep = (
+        np.ascontiguousarray(w, dtype=np.float64).reshape(n, -1),
+        np.ascontiguousarray(lam, dtype=np.float64).reshape(n, -1),
+        np.ascontiguousarray(wg, dtype=np.float64),
+        np.ascontiguousarray(counts, dtype=np.int64),
+    )
     return np.asarray(
         _chi2(
             th,
@@ -212,26 +240,31 @@ def nonlinear_chi2(
             float(piezo_velocity),
             NONLINEAR_MODELS[model],
             READINGS["elapsed"],
-            _spectrum_arrays(spectrum),
+            creep,
         )
     )
 
 
-def _spectrum_arrays(shape: CreepSpectrum | None) -> tuple[FloatArray, FloatArray, float, float]:
-    """(w_i, t_i, w_g, t̄) of a creep shape for :func:`_chi2`, the weights as
-    :meth:`~tapgrowth.params.SpectrumPolymer.creep_elements` computes them; no element for
-    None (Eq. 9)."""
+def shape_sets(shape: CreepSpectrum | None, tau: FloatArray) -> CreepSets:
+    """The creep elements of a fixed shape shifted to each mean retardation time τN [s] of
+    ``tau``, as :meth:`~tapgrowth.params.SpectrumPolymer.creep_elements` computes them: the
+    weights w_i = J_i/J_e and w_g = J_g/J_e, the times λ_i = t_i (τN/t̄), t̄ the shape's mean
+    retardation time (λ = τN for one element); no element for None (Eq. 9)."""
     from tapgrowth.params import SpectrumPolymer
 
+    tau = np.asarray(tau, dtype=np.float64).reshape(-1)
+    n = tau.size
     if shape is None:
-        return np.empty(0), np.empty(0), 0.0, 1.0
+        return np.empty((n, 0)), np.empty((n, 0)), np.zeros(n), np.zeros(n, dtype=np.int64)
     weights, _, glassy = SpectrumPolymer(spectrum=shape).creep_elements()
-    return (
-        np.array(weights, dtype=np.float64),
-        np.array(shape.times, dtype=np.float64),
-        float(glassy),
-        float(shape.mean_retardation_time),
-    )
+    m = len(weights)
+    w = np.repeat(np.array(weights, dtype=np.float64)[None, :], n, axis=0)
+    if m == 1:  # the mean retardation time is the element's own
+        lam = tau[:, None].copy()
+    else:
+        shift = tau / shape.mean_retardation_time
+        lam = np.array(shape.times, dtype=np.float64)[None, :] * shift[:, None]
+    return w, lam, np.full(n, float(glassy)), np.full(n, m, dtype=np.int64)
 
 
 def make_setup(t: FloatArray, free_amplitude: float, piezo_velocity: float) -> Any:
