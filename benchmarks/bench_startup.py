@@ -99,31 +99,38 @@ def main() -> None:
     (tmp / "floor.py").write_text(FLOOR_SCRIPT)
     (tmp / "floor_jit.py").write_text(FLOOR_JIT_SCRIPT)
     simulate = COMMANDS["tapgrowth simulate --duration 1ms --json"]
-    groups: list[list[tuple[str, list[str], dict[str, str] | None]]] = [
-        [("python -c pass", COMMANDS["python -c pass"], None)],
+    # (label, command, environment added, whether numba probes for a BLAS its own way)
+    groups: list[list[tuple[str, list[str], dict[str, str] | None, bool]]] = [
+        [("python -c pass", COMMANDS["python -c pass"], None, False)],
         [
-            ("numba floor (one cached njit call)", [sys.executable, str(tmp / "floor.py")], None),
+            (
+                "numba floor (one cached njit call)",
+                [sys.executable, str(tmp / "floor.py")],
+                None,
+                True,
+            ),
             (
                 "  the same, numba from tapgrowth._jit",
                 [sys.executable, str(tmp / "floor_jit.py")],
                 None,
+                False,
             ),
         ],
-        [("tapgrowth --help", COMMANDS["tapgrowth --help"], None)],
+        [("tapgrowth --help", COMMANDS["tapgrowth --help"], None, False)],
         [
-            ("tapgrowth simulate --duration 1ms --json", simulate, None),
-            ("  the same, numba's own BLAS probe", simulate, EAGER),
+            ("tapgrowth simulate --duration 1ms --json", simulate, None, False),
+            ("  the same, numba's own BLAS probe", simulate, EAGER, True),
         ],
     ]
     for group in groups:
-        for _, cmd, env in group:
+        for _, cmd, env, _ in group:
             wall_time(cmd, env)  # warm the OS caches and numba's on-disk cache
         runs: list[list[tuple[float, float]]] = [[] for _ in group]
         for _ in range(repeats):
-            for i, (_, cmd, env) in enumerate(group):
+            for i, (_, cmd, env, _) in enumerate(group):
                 runs[i].append(wall_time(cmd, env))
         medians = []
-        for (label, _, _), rs in zip(group, runs, strict=True):
+        for (label, _, _, _), rs in zip(group, runs, strict=True):
             ts = sorted(w for w, _ in rs)
             cpu = statistics.median(c for _, c in rs)
             medians.append(statistics.median(ts))
@@ -131,8 +138,8 @@ def main() -> None:
                 f"  {label:<42} {medians[-1]:7.3f} s  (min {ts[0]:.3f}, max {ts[-1]:.3f})"
                 f"  CPU {cpu:.3f} s"
             )
-        if len(group) == 2:  # one of the pair runs numba's own probe (the plain floor, EAGER)
-            eager = 0 if group[1][1][-1].endswith("floor_jit.py") else 1
+        if len(group) == 2:  # a pair: numba's own probe and the deferred one
+            eager = [own for *_, own in group].index(True)
             saved = medians[eager] - medians[1 - eager]
             print(
                 f"  {'':<42} deferring the BLAS probe saves {saved:.3f} s"

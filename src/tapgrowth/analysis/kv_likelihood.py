@@ -108,23 +108,25 @@ def _chi2(
             m_i = counts[i]
             w = np.ascontiguousarray(weights[i, :m_i])
             lam = np.ascontiguousarray(times[i, :m_i])
-        if model == 0 and not spectrum:
-            m, tk, hk, _, _, _, _, _ = run_continuous(
-                n_cycles, 0, period, tau, vp, sp, 0, 0, False, True
-            )
+        if model == 0:
+            if spectrum:
+                m, tk, hk, _, _, _, _, _, _ = run_continuous_spectrum(
+                    n_cycles, 0, period, w, lam, glassy[i], vp, sp, 0, 0, False, True
+                )
+            else:
+                m, tk, hk, _, _, _, _, _ = run_continuous(
+                    n_cycles, 0, period, tau, vp, sp, 0, 0, False, True
+                )
             hm = np.interp(t, tk[: m + 1], hk[: m + 1])
-        elif model == 0:
-            m, tk, hk, _, _, _, _, _, _ = run_continuous_spectrum(
-                n_cycles, 0, period, w, lam, glassy[i], vp, sp, 0, 0, False, True
-            )
-            hm = np.interp(t, tk[: m + 1], hk[: m + 1])
-        elif not spectrum:
-            m, hk, _, _, _, _ = run_map(n_cycles, period, tau, vp, sp, 0, 0, reading, False, True)
-            hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
         else:
-            m, hk, _, _, _, _ = run_map_spectrum(
-                n_cycles, period, w, lam, glassy[i], vp, sp, 0, 0, reading, False, True
-            )
+            if spectrum:
+                m, hk, _, _, _, _ = run_map_spectrum(
+                    n_cycles, period, w, lam, glassy[i], vp, sp, 0, 0, reading, False, True
+                )
+            else:
+                m, hk, _, _, _, _ = run_map(
+                    n_cycles, period, tau, vp, sp, 0, 0, reading, False, True
+                )
             hm = np.interp(t, np.arange(m + 1) * period, hk[: m + 1])
         slope = alpha * vp
         acc = 0.0
