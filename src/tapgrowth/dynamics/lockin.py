@@ -25,7 +25,8 @@ __all__ = ["amplitude_phase", "demodulate", "wrap_phase_deg"]
 def wrap_phase_deg(phase_deg: ArrayLike) -> NDArray[np.float64]:
     """Wrap phases [deg] into [−90, 270)."""
     p = np.asarray(phase_deg, dtype=float)
-    return np.mod(p + 90.0, 360.0) - 90.0
+    result: NDArray[np.float64] = np.mod(p + 90.0, 360.0) - 90.0
+    return result
 
 
 def amplitude_phase(x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

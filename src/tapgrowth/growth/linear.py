@@ -120,7 +120,8 @@ def eq16_height(
     P (:func:`tapgrowth.physics.linear_static_height_scalar`) times 1 − exp(−t/τ_N)."""
     t = np.asarray(t, dtype=float)
     P = linear_static_height_scalar(free_amplitude, j0_fext, cutoff_distance)
-    return P * -np.expm1(-t / relaxation_time)
+    result: NDArray[np.float64] = P * -np.expm1(-t / relaxation_time)
+    return result
 
 
 def _exp_part(t: NDArray[np.float64], co: LinearCoefficients) -> NDArray[np.float64]:
@@ -133,7 +134,8 @@ def a9_height(
     """Eq. A9: h(t) = S_e[1 − e^{−β_e t}] − c (β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
-    return _exp_part(t, co) - co.c * co.beta / co.beta_e * piezo_velocity * t
+    result: NDArray[np.float64] = _exp_part(t, co) - co.c * co.beta / co.beta_e * piezo_velocity * t
+    return result
 
 
 def a10_z(
@@ -141,7 +143,10 @@ def a10_z(
 ) -> NDArray[np.float64]:
     """Eq. A10: z(t) = h(t) − v_p t = S_e[1 − e^{−β_e t}] − (1 + c β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
-    return a9_height(t, p, beta, free_amplitude, piezo_velocity) - piezo_velocity * t
+    result: NDArray[np.float64] = (
+        a9_height(t, p, beta, free_amplitude, piezo_velocity) - piezo_velocity * t
+    )
+    return result
 
 
 def a11_z(
@@ -150,7 +155,10 @@ def a11_z(
     """Eq. A11 as printed: z(t) = S_e[1 − e^{−β_e t}] − α(1 + c β/β_e) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
-    return _exp_part(t, co) - alpha * (1.0 + co.c * co.beta / co.beta_e) * piezo_velocity * t
+    result: NDArray[np.float64] = (
+        _exp_part(t, co) - alpha * (1.0 + co.c * co.beta / co.beta_e) * piezo_velocity * t
+    )
+    return result
 
 
 def a9_variant_z(
@@ -159,7 +167,10 @@ def a9_variant_z(
     """Eq. A9 with z = h − α v_p t: z(t) = S_e[1 − e^{−β_e t}] − (c β/β_e + α) v_p t [m]."""
     t = np.asarray(t, dtype=float)
     co = coefficients(p, beta, free_amplitude, piezo_velocity)
-    return _exp_part(t, co) - (co.c * co.beta / co.beta_e + alpha) * piezo_velocity * t
+    result: NDArray[np.float64] = (
+        _exp_part(t, co) - (co.c * co.beta / co.beta_e + alpha) * piezo_velocity * t
+    )
+    return result
 
 
 class SpectrumLinearSolution:

@@ -157,7 +157,8 @@ def rectangular_pulse(t: ArrayLike, period: float, residence_time: float) -> NDA
     approach (t = 0 mod T), 0 elsewhere."""
     t = np.asarray(t, dtype=float)
     phase = np.mod(t + period / 2.0, period) - period / 2.0
-    return (np.abs(phase) <= residence_time / 2.0).astype(float)
+    result: NDArray[np.float64] = (np.abs(phase) <= residence_time / 2.0).astype(float)
+    return result
 
 
 def fourier_coefficients(residence_fraction: float, n_terms: int) -> NDArray[np.float64]:

@@ -10,7 +10,7 @@ and legends of the composition.  It draws no data itself (a test reads the sourc
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from numpy.typing import NDArray
 
@@ -387,7 +387,7 @@ def figure_fig10_11(
     axes[1].set_title("Fig. 11(a)", fontsize=9)
     axes[2].set_title("Fig. 11(b)", fontsize=9)
     axes[3].set_title("α (paper: constant)", fontsize=9)
-    return fig
+    return cast("Figure", fig)
 
 
 # --- time-domain simulator ------------------------------------------------------------------
@@ -422,4 +422,4 @@ def figure_fig_dynamics(
     ax = plot_dip_depth(summary, axes[1, 1])
     ax.set_title("(d) depth of the dip against A_f", fontsize=9)
     ax.legend(fontsize=7)
-    return fig
+    return cast("Figure", fig)

@@ -73,7 +73,8 @@ def compute() -> dict[str, dict[str, np.ndarray]]:
 
 def linear_avalanche(afs: np.ndarray, cutoff: float) -> np.ndarray:
     """J0·F_ext [m] where c = P/(2A_f) = 1 (β_e = 0 in Eq. A9): 2π A_f^{3/2}/sqrt(2 d_c)."""
-    return 2.0 * math.pi * afs**1.5 / math.sqrt(2.0 * cutoff)
+    result: np.ndarray = 2.0 * math.pi * afs**1.5 / math.sqrt(2.0 * cutoff)
+    return result
 
 
 def _checks() -> list[Check]:
