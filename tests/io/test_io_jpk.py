@@ -10,6 +10,7 @@ the values the reader must return are known independently of it.
 from __future__ import annotations
 
 import math
+import re
 import string
 import zipfile
 from pathlib import Path
@@ -21,7 +22,7 @@ from hypothesis import strategies as st
 from make_jpk import AC, MAP_TEMPLATE, SINGLE_TEMPLATE, write_ac_force_file, write_ac_force_map
 
 from tapgrowth.errors import DataError
-from tapgrowth.io import jpk
+from tapgrowth.io import detect_format, jpk, load
 from tapgrowth.io.jpk import (
     READER,
     expand_shared,
@@ -802,3 +803,83 @@ def test_registry_and_cli(tmp_path):
     rows = rows if isinstance(rows, list) else rows.get("rows", rows)
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
     assert sorted((r["y"], r["x"]) for r in rows) == [(0, 0), (0, 1), (1, 0), (1, 1)]
+
+
+# ---------------------------------------------------------------- header numbers, archive
+
+
+def _with_num_points(tmp_path, value: bytes):
+    def hook(name, data):
+        if name.endswith("segment-header.properties"):
+            return re.sub(
+                rb"force-segment-header.num-points=\d+",
+                b"force-segment-header.num-points=" + value,
+                data,
+            )
+        return data
+
+    return _bad(tmp_path, hook, name=f"np-{value.decode()}.jpk-force")
+
+
+@pytest.mark.parametrize("value", [b"1e308", b"99999", b"99999999999999999999999"])
+def test_num_points_beyond_the_data_is_refused_before_allocating(tmp_path, value):
+    """1e308 was an internal error (np.arange of the header value), 99999 a message
+    without the file: both are checked against the segment's data members first."""
+    f = _with_num_points(tmp_path, value)
+    with pytest.raises(DataError) as err:
+        load(f)
+    msg = str(err.value)
+    assert msg.startswith(f"{f}: ") and "force-segment-header.num-points=" in msg
+    assert "more samples than the segment's channel data can hold" in msg
+
+
+def test_num_points_not_the_piezo_count_names_file_and_segment(tmp_path):
+    f = _with_num_points(tmp_path, b"3001")
+    with pytest.raises(DataError, match=r"num-points=3001, but channel height holds 3000") as e:
+        load(f)
+    assert str(e.value).startswith(f"{f}: segment 0 (extend)")
+
+
+@pytest.mark.parametrize("keep", [0.5, 0.99])
+def test_truncated_jpk_file_is_named_as_such(tmp_path, keep):
+    raw = PR14.read_bytes()
+    f = tmp_path / "cut.jpk-force"
+    f.write_bytes(raw[: int(len(raw) * keep)])
+    assert detect_format(f) == "jpk"
+    with pytest.raises(DataError, match=r"truncated JPK file") as err:
+        load(f)
+    assert str(err.value).startswith(f"{f}: ")
+
+
+def test_compact_archive_reads_what_zipfile_reads(tmp_path):
+    """The compact central-directory index against zipfile (independent): every member of
+    every JPK test file, deflated and stored, and a zip64 archive."""
+    from tapgrowth.io.jpk import _Archive
+
+    z64 = tmp_path / "z64.zip"
+    with zipfile.ZipFile(z64, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("a/", b"")
+        with z.open("a/big.dat", "w", force_zip64=True) as fh:
+            fh.write(bytes(range(256)) * 40)
+        z.writestr(zipfile.ZipInfo("s.dat"), b"stored bytes", zipfile.ZIP_STORED)
+    files = [*sorted(DATA.glob("*.jpk-*")), z64]
+    for p in files:
+        a = _Archive(str(p))
+        try:
+            with zipfile.ZipFile(p) as z:
+                members = [i for i in z.infolist() if not i.is_dir()]
+                assert sorted(a.names) == sorted(i.filename for i in members)
+                for i in members:
+                    assert a.read(i.filename) == z.read(i), (p.name, i.filename)
+        finally:
+            a.close()
+    # a damaged CRC is caught as zipfile catches it
+    raw = bytearray(z64.read_bytes())
+    k = raw.index(b"stored bytes")
+    raw[k] ^= 1
+    bad = tmp_path / "bad.zip"
+    bad.write_bytes(bytes(raw))
+    a = _Archive(str(bad))
+    with pytest.raises(zipfile.BadZipFile, match="CRC"):
+        a.read("s.dat")
+    a.close()

@@ -392,3 +392,23 @@ def test_fuzz_parse_header_random_bytes(blob):
 def test_fuzz_parse_value(text):
     v = parse_value(text)
     assert v.value is None or math.isfinite(v.value)
+
+
+def test_zero_deflection_sensitivity_leaves_the_channel_in_volts(tmp_path):
+    """`@Sens. DeflSens: V 0 nm/V` gave an all-zero deflection silently: a zero
+    sensitivity calibrates nothing, so the channel stays in V and inspect says why."""
+    from tapgrowth.io import describe, load
+
+    src = DATA / "BrukerReader_ForceCurve_Sapphire_TAP525.001"
+    raw = src.read_bytes()
+    line = b"\\@Sens. DeflSens: V 72.76923 nm/V"
+    assert line in raw
+    f = tmp_path / "zero.001"
+    f.write_bytes(raw.replace(line, b"\\@Sens. DeflSens: V 0.000000 nm/V"))
+    rows = {r["channel"]: r for r in describe(f)["channels"]}
+    defl = rows["Deflection Error"]
+    assert defl["unit"] == "V" and "not a sensitivity (zero or not finite)" in defl["note"]
+    ok = {r["channel"]: r for r in describe(src)["channels"]}
+    assert ok["Deflection Error"]["unit"] == "m"  # the untouched file is calibrated
+    with pytest.raises(DataError, match="no amplitude channel"):
+        load(f)  # a contact-mode file: still refused for rates, as before

@@ -266,3 +266,21 @@ def test_nan_filled_channel_is_refused_in_one_line(tmp_path):
     csv.write_text("z [nm],amplitude [nm]\n" + "\n".join(f"{i},nan" for i in range(12)))
     with pytest.raises(DataError, match="NaN"):
         load(csv)
+
+
+def test_formats_json_lists_every_nanoscope_suffix_and_what_is_recognised_only():
+    r = CliRunner().invoke(main, ["formats", "--json"])
+    assert r.exit_code == 0, r.output
+    by = {x["name"]: x for x in json.loads(r.output)["formats"]}
+    sfx = by["nanoscope"]["suffixes"]
+    assert {".000", ".001", ".042", ".999", ".spm", ".pfc"} <= set(sfx)
+    assert len([s for s in sfx if s[1:].isdigit()]) == 1000
+    assert {".000", ".537"} <= set(by["nanoscope-image"]["suffixes"])
+    # recognised only: detected and described, never read into curves
+    only = {n for n, x in by.items() if x["recognised_only"]}
+    assert {"ardf", "nanoscope-image", "jpk-zip", "uff", "gwyddion"} <= only
+    assert not only & {"nanoscope", "jpk", "wsxm", "igor", "nanonis", "tabular", "forcevolume"}
+    assert all(x["reads"].startswith("recognised") for n, x in by.items() if n in only)
+    text = CliRunner().invoke(main, ["formats"]).output
+    assert ".000–.999, .spm, .pfc" in text and "recognised only" in text
+    assert "`.000`–`.999`" in docs_table()

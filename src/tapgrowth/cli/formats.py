@@ -18,7 +18,7 @@ __all__ = ["describe_lines", "formats"]
 @clean_errors
 def formats(as_json: bool, markdown: bool) -> None:
     """List every file format: what it reads, its extra and whether that is installed."""
-    from tapgrowth.io.registry import docs_table, formats_table
+    from tapgrowth.io.registry import docs_table, formats_table, suffix_text
 
     if markdown:
         click.echo(docs_table(), nl=False)
@@ -31,8 +31,9 @@ def formats(as_json: bool, markdown: bool) -> None:
         extra = "" if r["extra"] is None else f"  [extra: {r['extra']}"
         if r["extra"] is not None:
             extra += ", installed]" if r["installed"] else ", NOT installed]"
-        click.echo(f"{r['name']:16s} {r['title']}{extra}")
-        click.echo(f"{'':16s}   {', '.join(r['suffixes'])}: {r['reads']}")
+        only = "  (recognised only: no curve read)" if r["recognised_only"] else ""
+        click.echo(f"{r['name']:16s} {r['title']}{extra}{only}")
+        click.echo(f"{'':16s}   {suffix_text(r['suffixes'])}: {r['reads']}")
 
 
 def _fmt(v: Any, unit: str = "") -> str:

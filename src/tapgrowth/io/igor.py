@@ -198,7 +198,7 @@ def _segment_bounds(
         )
     try:
         idx = [round(float(t)) for t in note["Indexes"].replace(";", ",").split(",") if t]
-    except ValueError:
+    except (ValueError, OverflowError):  # not a number, or NaN/inf
         raise DataError(
             f"{src}: unreadable 'Indexes: {note['Indexes']}' in the wave note"
         ) from None

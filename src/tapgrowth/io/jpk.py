@@ -78,6 +78,7 @@ import atexit
 import math
 import os
 import re
+import struct
 import zipfile
 import zlib
 from collections.abc import Iterator, Mapping, Sequence
@@ -578,6 +579,153 @@ def _monotonic(y: FloatArray) -> bool:
 
 
 _SEG_RE = re.compile(r"^(?:index/(\d+)/)?segments/(\d+)/")
+_SEG_HEADER_RE = re.compile(rb"^(?:index/\d+/)?segments/\d+/segment-header\.properties$")
+
+
+class _Archive:
+    """A zip archive read through a compact index of its central directory.
+
+    :class:`zipfile.ZipFile` keeps a :class:`zipfile.ZipInfo` object per member: a 128 × 128
+    JPK map has 17 members per pixel (278 000), and those objects took most of the 180 MB
+    that ``benchmarks/bench_jpk.py`` measured with the map open.  Here the directory is
+    parsed once, in 1 MiB chunks (PKWARE APPNOTE 6.3.x: the end-of-central-directory record,
+    its zip64 locator and record, 46-byte central headers, the zip64 extra field 0x0001 for
+    32-bit fields that overflow), into one name → row dict of the file members (directory
+    entries, which hold nothing, are left out) and numpy columns (local-header offset,
+    compressed and uncompressed size, method, CRC-32).  A member is read on demand with
+    ``os.pread`` (no file pages kept resident, unlike a memory map of the whole archive):
+    stored as is, deflated inflated; both checked against the directory's CRC-32 and size,
+    like zipfile.
+    """
+
+    _CHUNK = 1 << 20
+
+    def __init__(self, path: str) -> None:
+        self._fd: int | None = os.open(path, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+        try:
+            self._size = os.fstat(self._fd).st_size
+            if self._size < 22:
+                raise zipfile.BadZipFile("File is not a zip file")
+            self._index()
+        except BaseException:
+            self.close()
+            raise
+
+    def _pread(self, n: int, offset: int) -> bytes:
+        assert self._fd is not None
+        return os.pread(self._fd, n, offset)
+
+    def _index(self) -> None:
+        tail_at = max(0, self._size - (22 + 65535))
+        tail = self._pread(self._size - tail_at, tail_at)
+        e = tail.rfind(b"PK\x05\x06")
+        if e < 0 or e + 22 > len(tail):
+            raise zipfile.BadZipFile("File is not a zip file")
+        count, cd_size, cd_off = struct.unpack_from("<HII", tail, e + 10)
+        loc = tail_at + e - 20
+        if loc >= 0 and self._pread(4, loc) == b"PK\x06\x07":  # zip64
+            (rec,) = struct.unpack_from("<Q", self._pread(16, loc), 8)
+            rec_b = self._pread(56, rec)
+            if rec_b[:4] != b"PK\x06\x06" or len(rec_b) < 56:
+                raise zipfile.BadZipFile("zip64 end of central directory record not found")
+            count, cd_size, cd_off = struct.unpack_from("<QQQ", rec_b, 32)
+        if cd_off + cd_size > self._size or count > cd_size // 46 + 1:
+            raise zipfile.BadZipFile("Truncated central directory")
+        offset = np.empty(count, np.int64)
+        csize = np.empty(count, np.int64)
+        usize = np.empty(count, np.int64)
+        method = np.empty(count, np.int32)
+        crc = np.empty(count, np.uint32)
+        names: dict[str, int] = {}
+        header = struct.Struct("<4s4xHH4xIIIHHH8xI")
+        buf, base, end = b"", cd_off, cd_off + cd_size  # buf holds [base, base + len(buf))
+        pos = cd_off
+        j = 0
+        for _ in range(count):
+            if pos + 46 > end:
+                raise zipfile.BadZipFile("Truncated central directory")
+            if pos + 46 > base + len(buf):
+                buf, base = buf[pos - base :] + self._pread(self._CHUNK, base + len(buf)), pos
+            sig, flags, meth, cr, cs, us, nlen, xlen, clen, off = header.unpack_from(
+                buf, pos - base
+            )
+            if sig != b"PK\x01\x02":
+                raise zipfile.BadZipFile("Bad magic number for central directory")
+            n_all = 46 + nlen + xlen + clen
+            if pos + n_all > end:
+                raise zipfile.BadZipFile("Truncated central directory")
+            while pos + n_all > base + len(buf):
+                buf, base = buf[pos - base :] + self._pread(self._CHUNK, base + len(buf)), pos
+            at = pos - base
+            name_b = buf[at + 46 : at + 46 + nlen]
+            pos += n_all
+            if name_b.endswith(b"/") and us == 0:
+                continue  # a directory entry
+            if 0xFFFFFFFF in (cs, us, off):  # zip64 extra field 0x0001: the full values
+                x, xend = at + 46 + nlen, at + 46 + nlen + xlen
+                while x + 4 <= xend:
+                    tag, ln = struct.unpack_from("<HH", buf, x)
+                    if tag == 1:
+                        vals = iter(struct.unpack_from(f"<{ln // 8}Q", buf, x + 4))
+                        us = next(vals) if us == 0xFFFFFFFF else us
+                        cs = next(vals) if cs == 0xFFFFFFFF else cs
+                        off = next(vals) if off == 0xFFFFFFFF else off
+                        break
+                    x += 4 + ln
+            names[name_b.decode("utf-8" if flags & 0x800 else "cp437", "replace")] = j
+            offset[j], csize[j], usize[j] = off, cs, us
+            method[j] = -1 if flags & 0x1 else meth  # encrypted: unreadable
+            crc[j] = cr
+            j += 1
+        self.names = names
+        self._offset, self._csize, self._usize = offset[:j], csize[:j], usize[:j]
+        self._method, self._crc = method[:j], crc[:j]
+
+    def namelist(self) -> list[str]:
+        """Member names, in directory order."""
+        return list(self.names)
+
+    def sizes(self, name: str) -> tuple[int, int, int] | None:
+        """``(compressed size, uncompressed size, method)`` of ``name``, None if absent."""
+        i = self.names.get(name)
+        if i is None:
+            return None
+        return int(self._csize[i]), int(self._usize[i]), int(self._method[i])
+
+    def read(self, name: str) -> bytes:
+        """Member ``name``'s bytes (KeyError if absent; BadZipFile/zlib.error if damaged)."""
+        i = self.names[name]
+        off, cs, us = int(self._offset[i]), int(self._csize[i]), int(self._usize[i])
+        meth = int(self._method[i])
+        local = self._pread(30, off)
+        if len(local) < 30 or local[:4] != b"PK\x03\x04":
+            raise zipfile.BadZipFile(f"Bad magic number for file header of {name}")
+        nlen, xlen = struct.unpack_from("<HH", local, 26)
+        start = off + 30 + nlen + xlen
+        if start + cs > self._size:
+            raise EOFError(f"{name}: {cs} compressed bytes beyond the end of the file")
+        if meth == zipfile.ZIP_STORED:
+            if cs != us:
+                raise zipfile.BadZipFile(f"stored member {name}: sizes {cs} and {us} differ")
+            data = self._pread(cs, start)
+        elif meth == zipfile.ZIP_DEFLATED:
+            d = zlib.decompressobj(-15)
+            data = d.decompress(self._pread(cs, start), us)
+            if len(data) != us or d.unconsumed_tail:
+                raise zipfile.BadZipFile(f"{name}: inflates to more or fewer than {us} bytes")
+        elif meth < 0:
+            raise RuntimeError(f"{name} is encrypted")
+        else:
+            raise NotImplementedError(f"compression method {meth} of {name}")
+        if zlib.crc32(data) != int(self._crc[i]):
+            raise zipfile.BadZipFile(f"Bad CRC-32 for file {name}")
+        return data
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
 
 class JpkFile:
@@ -622,14 +770,21 @@ class JpkFile:
             raise DataError(f"{p}: is a directory, not a data file")
         if not p.exists():
             raise DataError(f"{p}: no such file")
-        if p.stat().st_size == 0:
+        self._size = p.stat().st_size
+        if self._size == 0:
             raise DataError(f"{p}: empty file (0 bytes), not a JPK force file")
         try:
-            self._zip: zipfile.ZipFile | None = zipfile.ZipFile(p, "r")
-        except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+            self._zip: _Archive | None = _Archive(str(p))
+        except (zipfile.BadZipFile, OSError, EOFError, ValueError, struct.error) as exc:
+            why = " ".join(str(exc).split())
+            if _first_member_header(p) is not None:
+                raise DataError(
+                    f"{p}: truncated JPK file ({self._size} bytes): its first members are JPK "
+                    f"force data but it is not a readable zip archive ({why})"
+                ) from None
             raise DataError(
                 f"{p}: not a readable zip archive, so not a JPK force file "
-                f"(truncated or damaged: {' '.join(str(exc).split())})"
+                f"(truncated or damaged: {why})"
             ) from None
         try:
             self._setup()
@@ -646,7 +801,7 @@ class JpkFile:
             return self._zip.read(name)
         except KeyError:
             raise DataError(f"{self.path}: member {name} is missing from the archive") from None
-        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as exc:
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, struct.error) as exc:
             why = " ".join(str(exc).split()) or type(exc).__name__
             raise DataError(
                 f"{self.path}: member {name} cannot be read (truncated or damaged: {why})"
@@ -660,7 +815,7 @@ class JpkFile:
     def _setup(self) -> None:
         assert self._zip is not None
         names = self._zip.namelist()
-        self._names = set(names)
+        self._names = self._zip.names
         if "header.properties" not in self._names:
             raise DataError(f"{self.path}: a zip archive without header.properties: not JPK")
         self.header = self._props("header.properties")
@@ -755,6 +910,36 @@ class JpkFile:
         name = f"index/{index}/header.properties"
         return self._props(name) if name in self._names else {}
 
+    def _member_bytes(self, name: str) -> int:
+        """The most bytes member ``name`` can decompress to (0 if absent): its declared size,
+        bounded by what its stored bytes can hold (stored: as many; deflate: at most 1032
+        times as many, the format's largest ratio — a 258-byte match per 2-bit code, zlib's
+        technical notes, M. Adler) and the archive's size on disk."""
+        assert self._zip is not None
+        sizes = self._zip.sizes(name)
+        if sizes is None:
+            return 0
+        csize, usize, method = sizes
+        ratio = 1 if method == zipfile.ZIP_STORED else 1032
+        return max(0, min(usize, ratio * min(csize, self._size) + 64))
+
+    def _sample_bound(
+        self, index: int, number: int, props: Mapping[str, str], channels: Sequence[str]
+    ) -> int:
+        """The most samples a channel of segment ``number`` can hold: the largest of its
+        channels' data members in bytes (a sample takes at least one byte).  Every header
+        count that sizes an array is checked against it before anything is allocated."""
+        folder = f"{self._prefix(index)}segments/{number}/"
+        return max(
+            (
+                self._member_bytes(
+                    folder + props.get(f"channel.{c}.data.file.name", f"channels/{c}.dat")
+                )
+                for c in channels
+            ),
+            default=0,
+        )
+
     def segments(self, index: int = 0) -> list[JpkSegment]:
         """The segments of curve ``index`` (every style), headers read, no channel data."""
         if index not in self._segments:
@@ -777,6 +962,14 @@ class JpkFile:
             stype = props.get("force-segment-header.settings.segment-settings.type", "").strip()
             npts = _number(props, "force-segment-header.num-points")
             chans = tuple(props.get("channels.list", "").split())
+            if npts is not None and math.isfinite(npts) and npts >= 0:
+                bound = self._sample_bound(index, n, props, chans)
+                if npts > bound:
+                    raise DataError(
+                        f"{self.path}: {name}: force-segment-header.num-points="
+                        f"{props['force-segment-header.num-points'].strip()} is more samples "
+                        f"than the segment's channel data can hold (at most {bound})"
+                    )
             out.append(
                 JpkSegment(
                     number=n,
@@ -815,6 +1008,12 @@ class JpkFile:
         if conv.dtype is None:  # raster channel (time): from the duration
             if segment.duration is None or n < 0:
                 raise DataError(f"{where}: raster channel {name} without duration/num-points")
+            bound = self._sample_bound(index, segment.number, segment.header, segment.channels)
+            if n > bound:
+                raise DataError(
+                    f"{where}: raster channel {name}: {n} points is more than the segment's "
+                    f"channel data can hold (at most {bound})"
+                )
             t = np.arange(n, dtype=np.float64) * (segment.duration / n) if n else np.zeros(0)
             return t, conv.unit or "s", conv
         member = f"{self._prefix(index)}segments/{segment.number}/{conv.file}"
@@ -911,7 +1110,7 @@ class JpkFile:
                 why = "no piezo channel"
             elif dwell and _AMPLITUDE not in s.channels:
                 why = "no amplitude channel"
-            elif dwell and "time" not in s.channels and self._time(s) is None:
+            elif dwell and "time" not in s.channels and (s.duration is None or s.n_points <= 0):
                 why = "no duration or num-points: no time axis"
             if why:
                 skipped.append(f"segment {s.number} ({s.style}): {why}")
@@ -979,7 +1178,7 @@ class JpkFile:
                 self.channel(index, s, "time")
                 if "time" in s.channels
                 else (
-                    self._time(s),
+                    self._time(s, z.size, zname),
                     "s",
                     None,
                 )
@@ -1010,9 +1209,16 @@ class JpkFile:
             k, index, segs, sweeps or kept, out, sens, calibration, defl_conv, fitted, skipped
         )
 
-    def _time(self, s: JpkSegment) -> FloatArray | None:
+    def _time(self, s: JpkSegment, n: int, piezo: str) -> FloatArray | None:
+        """``t_i = i·duration/num-points`` for the ``n`` samples of channel ``piezo``; a
+        ``num-points`` that is not ``n`` is a DataError naming the file and the segment."""
         if s.duration is None or s.n_points <= 0:
             return None
+        if s.n_points != n:
+            raise DataError(
+                f"{self.path}: segment {s.number} ({s.style}): force-segment-header.num-points="
+                f"{s.n_points}, but channel {piezo} holds {n} points"
+            )
         return np.arange(s.n_points, dtype=np.float64) * (s.duration / s.n_points)
 
     def metadata(
@@ -1384,6 +1590,56 @@ atexit.register(close_cached)
 # ---------------------------------------------------------------- the reader object
 
 
+def _is_jpk_header(props: Mapping[str, str]) -> bool:
+    return (
+        props.get("jpk-data-file", "").strip() in _FILE_TITLES
+        or props.get("type", "").strip() in _TYPE_TITLES
+    )
+
+
+def _first_member_header(path: Path) -> dict[str, str] | None:
+    """The first ``header.properties`` or ``segments/N/segment-header.properties`` found by
+    its local header near the start of the archive, for a file whose zip directory is
+    unreadable (a truncated download; JPK writes the file header first or last, the first
+    segment's header among the first members): its properties if they name JPK force data
+    (``jpk-data-file``, or ``force-segment-header.*`` keys), else None.  The
+    local header layout is the zip specification's (PKWARE APPNOTE 4.3.7: method at 8,
+    compressed size at 18, name length at 26, extra length at 28); the first 1 MiB is
+    searched, and at most 1 MiB inflated (a deflate stream ends by itself, so a size left
+    to a data descriptor does not matter)."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(1 << 20)
+        if head[:4] != b"PK\x03\x04":
+            return None
+        at = 0
+        while True:
+            at = head.find(b"PK\x03\x04", at)
+            if at < 0 or at + 30 > len(head):
+                return None
+            nlen = int.from_bytes(head[at + 26 : at + 28], "little")
+            member = head[at + 30 : at + 30 + nlen]
+            if member == b"header.properties" or _SEG_HEADER_RE.match(member):
+                break
+            at += 4
+        method = int.from_bytes(head[at + 8 : at + 10], "little")
+        csize = int.from_bytes(head[at + 18 : at + 22], "little")
+        xlen = int.from_bytes(head[at + 28 : at + 30], "little")
+        body = head[at + 30 + nlen + xlen :]
+        if method == zipfile.ZIP_STORED:
+            data = body[:csize] if csize else body
+        elif method == zipfile.ZIP_DEFLATED:
+            data = zlib.decompressobj(-15).decompress(body, 1 << 20)
+        else:
+            return None
+        props = parse_properties(data)
+    except Exception:  # never raises: an unreadable head is simply not JPK
+        return None
+    if member == b"header.properties":
+        return props if _is_jpk_header(props) else None
+    return props if any(k.startswith("force-segment-header.") for k in props) else None
+
+
 def _sniff(path: Path) -> bool:
     try:
         p = Path(path)
@@ -1392,19 +1648,18 @@ def _sniff(path: Path) -> bool:
         with open(p, "rb") as fh:
             if fh.read(4) != b"PK\x03\x04":
                 return False
-        with zipfile.ZipFile(p) as z:
-            try:
-                info = z.getinfo("header.properties")
-            except KeyError:
+        try:
+            z = _Archive(str(p))
+        except (zipfile.BadZipFile, struct.error, ValueError, OSError):  # truncated?
+            return _first_member_header(p) is not None
+        try:
+            sizes = z.sizes("header.properties")
+            if sizes is None or sizes[1] > 1 << 20:
                 return False
-            if info.file_size > 1 << 20:
-                return False
-            head = z.read(info)
-        props = parse_properties(head)
-        return (
-            props.get("jpk-data-file", "").strip() in _FILE_TITLES
-            or props.get("type", "").strip() in _TYPE_TITLES
-        )
+            head = z.read("header.properties")
+        finally:
+            z.close()
+        return _is_jpk_header(parse_properties(head))
     except Exception:  # sniff never raises: any unreadable file is simply not JPK
         return False
 

@@ -594,6 +594,8 @@ class NanoscopeFile:
         zs = s.value("Z scale")
         if zs is None or zs.hard_scale is None:
             raise DataError(f"{where}: no '@4:Z scale' with a hard scale (V/LSB)")
+        if not math.isfinite(zs.hard_scale) or zs.hard_scale == 0:
+            raise DataError(f"{where}: '@4:Z scale' hard scale {zs.hard_scale:g}: not a scale")
         role = _role(name, code)
         hard_unit = zs.hard_unit or "V"
         vpc: float
@@ -619,6 +621,11 @@ class NanoscopeFile:
                 sv = _sens(self.sections, zs.soft)
                 if sv is None or sv.value is None:
                     notes.append(f"no '@{zs.soft}' in the header: left in V")
+                elif not math.isfinite(sv.value) or sv.value == 0:  # calibrates nothing
+                    notes.append(
+                        f"'@{zs.soft}' = {sv.value:g} {sv.unit or '(no unit)'} is not a "
+                        "sensitivity (zero or not finite): left in V"
+                    )
                 else:
                     sens_value = sv.value
                     sens_unit = sv.unit.removesuffix("/V").strip() if sv.unit else ""
@@ -1061,12 +1068,12 @@ def _describe(
 
 
 def _reader() -> Any:
-    from tapgrowth.io.registry import FunctionReader
+    from tapgrowth.io.registry import NUMBERED_SUFFIXES, FunctionReader
 
     return FunctionReader(
         name="nanoscope",
         title="Bruker NanoScope force curve or force volume (.000-.999, .spm, .pfc)",
-        suffixes=(".000", ".001", ".spm", ".pfc"),
+        suffixes=(*NUMBERED_SUFFIXES, ".spm", ".pfc"),
         reads="every channel (Amplitude, Phase, Deflection Error, Height Sensor, ...) of "
         "approach and retract in SI via the header's Sens. chain; force-volume maps lazily",
         extra=None,

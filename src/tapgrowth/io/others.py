@@ -444,9 +444,11 @@ def describe_other(name: str, path: str | Path) -> dict[str, Any]:
 
 
 def _make(spec: Any) -> Any:
-    from tapgrowth.io.registry import FunctionReader
+    from tapgrowth.io.registry import NUMBERED_SUFFIXES, FunctionReader
 
     name, reads, title, suffixes, sniff, _what = spec
+    if ".000" in suffixes:  # NanoScope images: every numbered suffix, as the force files
+        suffixes = (*NUMBERED_SUFFIXES, *(s for s in suffixes if s not in NUMBERED_SUFFIXES))
 
     def read(p: Path, *, sensitivity: float | None = None, invert: bool | None = None) -> CurveSet:
         raise DataError(describe_other(name, p)["reason"])
@@ -465,6 +467,7 @@ def _make(spec: Any) -> Any:
         sniff_func=sniff,
         read_func=read,
         describe_func=describe,
+        recognised_only=True,
     )
 
 

@@ -35,6 +35,7 @@ from tapgrowth.io.reader import Reader
 __all__ = [
     "ENTRIES",
     "EXTRA_MODULES",
+    "NUMBERED_SUFFIXES",
     "FunctionReader",
     "MapSource",
     "close_cached",
@@ -49,6 +50,7 @@ __all__ = [
     "pixel_curve",
     "reader",
     "readers",
+    "suffix_text",
 ]
 
 #: (format name, module holding its ``READER``), in sniffing order.
@@ -82,13 +84,19 @@ EXTRA_MODULES: dict[str, str] = {
 }
 
 
+#: ``.000`` … ``.999``: the numbered suffixes of Bruker NanoScope files (the capture number)
+NUMBERED_SUFFIXES: tuple[str, ...] = tuple(f".{i:03d}" for i in range(1000))
+
+
 @dataclass
 class FunctionReader:
     """A :class:`~tapgrowth.io.reader.Reader` made of two functions (most readers).
 
     ``read_func(path, sensitivity=..., invert=...)`` returns the curves; ``describe_func``
     (optional) returns the rows of ``inspect`` without needing an amplitude channel.
-    Attributes as in the contract; ``sniff_func`` must not raise.
+    Attributes as in the contract; ``sniff_func`` must not raise.  ``recognised_only``:
+    the format is detected and described but no curve is read from it (the refusals of
+    :mod:`tapgrowth.io.others`).
     """
 
     name: str
@@ -100,6 +108,7 @@ class FunctionReader:
     read_func: Callable[..., CurveSet]
     describe_func: Callable[..., dict[str, Any]] | None = None
     docs: str = ""
+    recognised_only: bool = False
 
     def sniff(self, path: Path) -> bool:
         """True when ``path`` holds this format (from its content); never raises."""
@@ -154,7 +163,9 @@ def extra_installed(extra: str | None) -> bool:
 
 
 def formats_table() -> list[dict[str, Any]]:
-    """One row per format: name, title, suffixes, reads, extra, installed (``formats``)."""
+    """One row per format: name, title, suffixes (every one: NanoScope's ``.000`` …
+    ``.999`` each), reads, extra, installed, and ``recognised_only`` (detected and
+    described, no curve read from it) — what ``formats`` prints."""
     rows = []
     for r in readers():
         rows.append(
@@ -165,9 +176,27 @@ def formats_table() -> list[dict[str, Any]]:
                 "reads": r.reads,
                 "extra": r.extra,
                 "installed": extra_installed(r.extra),
+                "recognised_only": bool(getattr(r, "recognised_only", False)),
             }
         )
     return rows
+
+
+def suffix_text(suffixes: list[str] | tuple[str, ...], code: bool = False) -> str:
+    """The suffixes for people: a run of :data:`NUMBERED_SUFFIXES` shown as its ends
+    (``.000–.999``), the others as they are; ``code`` wraps each in backticks."""
+    q = "`" if code else ""
+    numbered = [s for s in suffixes if s in NUMBERED_SUFFIXES]
+    out: list[str] = []
+    for s in suffixes:
+        if s in NUMBERED_SUFFIXES:
+            if s == numbered[0]:
+                out.append(
+                    f"{q}{s}{q}" if len(numbered) == 1 else f"{q}{s}{q}–{q}{numbered[-1]}{q}"
+                )
+            continue
+        out.append(f"{q}{s}{q}")
+    return ", ".join(out)
 
 
 def docs_table() -> str:
@@ -177,7 +206,7 @@ def docs_table() -> str:
         "|---|---|---|---|---|",
     ]
     for r in formats_table():
-        suffixes = ", ".join(f"`{s}`" for s in r["suffixes"])
+        suffixes = suffix_text(r["suffixes"], code=True)
         extra = f"`{r['extra']}`" if r["extra"] else "-"
         out.append(f"| `{r['name']}` | {r['title']} | {suffixes} | {r['reads']} | {extra} |")
     return "\n".join(out) + "\n"

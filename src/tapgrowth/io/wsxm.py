@@ -32,6 +32,7 @@ Sibling files of the same measurement (``..._0001_Amplitude.f.curves``,
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -129,6 +130,11 @@ def read_wsxm_channel(path: str | Path) -> dict[str, Any]:
         cols = int(_get(top, "Number of columns", "0"))
     except (KeyError, ValueError) as exc:
         raise DataError(f"{src}: unreadable WSxM image description ({exc})") from None
+    if rows < 0 or cols < 0 or rows * cols * dtype.itemsize > len(buf):
+        raise DataError(
+            f"{src}: image of {rows} rows × {cols} columns does not fit in the file "
+            f"({len(buf)} bytes)"
+        )
     pos += rows * cols * dtype.itemsize
     curves: list[dict[str, Any]] = []
     channel, unit = "?", ""
@@ -143,6 +149,16 @@ def read_wsxm_channel(path: str | Path) -> dict[str, Any]:
             offset, _ = _number_unit(_get(h, "Conversion Offset 00", "0"))
         except (KeyError, ValueError) as exc:
             raise DataError(f"{src}: curve header at byte {pos} lacks {exc}") from None
+        if npts < 1 or nlines < 1:
+            raise DataError(
+                f"{src}: curve {index}: Number of points {npts}, Number of lines {nlines}: "
+                "expected at least 1 each"
+            )
+        if not (math.isfinite(factor) and factor != 0 and math.isfinite(offset)):
+            raise DataError(
+                f"{src}: curve {index}: Conversion Factor 00 = {factor:g}, Conversion Offset "
+                f"00 = {offset:g}: not a calibration (zero or not finite)"
+            )
         if _get(h, "Channel is inverted", "No").lower().startswith("y"):
             factor = -factor
         channel, unit = _channel_name(h)
@@ -151,7 +167,8 @@ def read_wsxm_channel(path: str | Path) -> dict[str, Any]:
             raise DataError(f"{src}: truncated WSxM file (curve {index} needs {nbytes} bytes)")
         raw = np.frombuffer(buf, dtype=dtype, count=npts * nlines * 2, offset=pos)
         raw = raw.astype(np.float64).reshape(nlines, npts, 2)
-        lines = [(raw[k, :, 0].copy(), offset + factor * raw[k, :, 1]) for k in range(nlines)]
+        with np.errstate(invalid="ignore", over="ignore"):  # non-finite: refused by validate
+            lines = [(raw[k, :, 0].copy(), offset + factor * raw[k, :, 1]) for k in range(nlines)]
         curves.append(
             {
                 "header": h,
@@ -195,9 +212,10 @@ def _role(channel: str) -> str | None:
 def _plot_time(h: dict[str, str], key: str) -> float | None:
     try:
         v, u = _number_unit(_get(h, key))
-        return v * scale_to_si(u or "s", "s")
+        t = v * scale_to_si(u or "s", "s")
     except (KeyError, ValueError, UnitError):
         return None
+    return t if math.isfinite(t) and t > 0 else None  # a time that is no duration: none
 
 
 def read_wsxm_curves(
