@@ -94,13 +94,13 @@ def parse_value(text: str, unit: str, name: str) -> float | None:
 def format_rows() -> list[dict[str, Any]]:
     """The readers of the io registry (:func:`tapgrowth.io.registry.formats_table`): format,
     what it is, suffixes, extra and whether it is installed."""
-    from tapgrowth.io.registry import formats_table
+    from tapgrowth.io.registry import formats_table, suffix_text
 
     return [
         {
             "format": r["name"],
             "what": r["title"],
-            "suffixes": " ".join(r["suffixes"]),
+            "suffixes": suffix_text(r["suffixes"]),
             "extra": r["extra"] or "",
             "installed": "yes" if r["installed"] else f"no: pip install 'tapgrowth[{r['extra']}]'",
         }
