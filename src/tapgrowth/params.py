@@ -26,6 +26,7 @@ from tapgrowth.errors import ParameterError
 from tapgrowth.materials import WLF, CreepSpectrum
 
 __all__ = [
+    "Calibration",
     "Cantilever",
     "Experiment",
     "GrowthParameters",
@@ -586,6 +587,36 @@ class Experiment:
         if self.piezo_velocity == 0.0:
             raise ParameterError("piezo_velocity = 0 m/s needs an explicit duration")
         return self.retract_distance / self.piezo_velocity
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Calibrations of a measured curve that a user may give instead of the file's (CLI
+    ``--sensitivity``, ``--deflection-sensitivity``; the app's data page).  None: the file's
+    own.  The spring constant is :attr:`Cantilever.spring_constant`'s range."""
+
+    sensitivity: float | None = _f(
+        None,
+        "m/V",
+        "",
+        "amplitude sensitivity, the length per volt of the amplitude channel; positive and "
+        "at most 1 mm/V (optical levers give 1-1000 nm/V)",
+        0.0,
+        1e-3,
+    )
+    deflection_sensitivity: float | None = _f(
+        None,
+        "m/V",
+        "InvOLS",
+        "deflection sensitivity (inverse optical lever sensitivity), the deflection per "
+        "volt of the deflection channel; positive and at most 1 mm/V (optical levers give "
+        "10-1000 nm/V)",
+        0.0,
+        1e-3,
+    )
+
+    def __post_init__(self) -> None:
+        _validate(self)
 
 
 @dataclass(frozen=True)

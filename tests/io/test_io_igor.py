@@ -247,9 +247,10 @@ def test_cli_inspect_json():
     assert c["metadata"]["calibration"] == ["x 20 nm/V (AmpInvOLS from the wave note)"]
 
 
-def test_cli_inspect_no_amplitude_exits_2():
+def test_cli_inspect_no_amplitude_describes_it_then_says_why():
+    # issue 18: inspect shows what was read (exit 0), as for NanoScope contact files
     res = CliRunner().invoke(main, ["inspect", str(CONTACT_FILE)])
-    assert res.exit_code == 2
+    assert res.exit_code == 0
     assert "no amplitude channel; channels found: Raw, Defl, ZSnsr" in res.output
 
 

@@ -104,12 +104,13 @@ def test_gel_single_curve_four_byte_samples_and_trigger():
         d = f.channels[0]
         assert d.bytes_per_sample == 4 and d.header_bytes_per_sample == 2
         assert "4-byte samples (header says Bytes/pixel: 2)" in d.notes
-        # DeflSens has no unit in this header: the deflection stays in V, said so
-        assert d.si_unit == "V" and any("left in V" in n for n in d.notes)
+        # DeflSens has no unit in this header: read as nm/V (27.39 nm/V), said so
+        assert d.si_unit == "m" and any("read as nm/V" in n for n in d.notes)
         a, _r = f.channel("Deflection Error", 0)
         # relative trigger 1.2 V (header "@4:Trig Threshold Deflection ... 1.200000 V"):
-        # the rise from the free approach to the turning point is that, plus the overshoot
-        assert 1.15 < a[-1] - a[0] < 1.35
+        # the rise from the free approach to the turning point is that, plus the overshoot,
+        # times the deflection sensitivity
+        assert 1.15 * 27.39e-9 < a[-1] - a[0] < 1.35 * 27.39e-9
         assert f.ramp_length == pytest.approx(3e-6, rel=1e-6)  # "3 um ramp"
         assert f.forward_velocity == pytest.approx(6.103509e-6, rel=1e-6)  # the .uff says
 
@@ -124,8 +125,9 @@ def test_force_volume_four_byte_samples_in_256ths():
         for k in range(f.n_curves):
             a, _r = f.channel("Deflection Error", k)
             rises.append(a[-1] - np.median(a[:100]))
-        # every pixel triggered at the header's relative threshold of 1.2 V
-        assert np.all(np.abs(np.array(rises) - 1.2) < 0.1), (min(rises), max(rises))
+        # every pixel triggered at the header's relative threshold of 1.2 V (× 27.39 nm/V)
+        rises_v = np.array(rises) / 27.39e-9
+        assert np.all(np.abs(rises_v - 1.2) < 0.1), (min(rises_v), max(rises_v))
         assert f.x is not None and f.x[1] == pytest.approx(2e-6 / 16)
 
 

@@ -72,7 +72,8 @@ def test_deflection_and_height_agree_with_pyfmreader(path):
             assert np.allclose(theirs_ret, ((ret - base) * 0.000375)[::-1], rtol=1e-9, atol=0)
             a_si, _r = f.channel(ch.name, k)
             scale = 0.000375 if path == GEL else 0.000375 / 256
-            assert np.allclose(a_si, app * scale, rtol=1e-12, atol=0)
+            # × DeflSens 27.39 nm/V, pyfmreader's defl_sens_nmbyV (the header gives no unit)
+            assert np.allclose(a_si, app * scale * 27.39e-9, rtol=1e-12, atol=0)
             z = f.piezo(c_app.size, "approach")
             assert np.allclose(np.asarray(app_seg["height"]), z[: theirs_app.size], rtol=1e-9)
             t = f.times(c_app.size, "approach")

@@ -99,7 +99,8 @@ class PixelRef:
 
     ``path`` is absolute (workers may run elsewhere); ``source`` is the file as the user
     named it (what rows show).  ``sensitivity`` [m/V] and ``invert`` as for
-    :func:`tapgrowth.io.load`.
+    :func:`tapgrowth.io.load`; ``deflection_sensitivity`` [m/V] and ``spring_constant``
+    [N/m] as for :meth:`~tapgrowth.io.curves.Curve.with_calibration`.
     """
 
     path: str
@@ -108,12 +109,29 @@ class PixelRef:
     sensitivity: float | None = None
     invert: bool | None = None
     source: str = ""
+    deflection_sensitivity: float | None = None
+    spring_constant: float | None = None
 
     @property
     def label(self) -> str:
         from tapgrowth.io.forcevolume import pixel_label
 
         return pixel_label(self.iy, self.ix)
+
+    def read(self) -> Curve:
+        """The pixel's curve (from the per-process cache of open maps), named by ``source``,
+        with the user's calibration."""
+        from tapgrowth.io.registry import pixel_curve
+
+        curve: Curve = pixel_curve(self.path, self.iy, self.ix, self.sensitivity, self.invert)
+        if self.source:
+            curve = curve.with_metadata(source=self.source)
+        if self.deflection_sensitivity is not None or self.spring_constant is not None:
+            curve = curve.with_calibration(
+                deflection_sensitivity=self.deflection_sensitivity,
+                spring_constant=self.spring_constant,
+            )
+        return curve
 
 
 @dataclass(frozen=True)
@@ -202,12 +220,16 @@ def plan_batch(
     invert: bool | None = None,
     curve: str | None = None,
     strict: bool = False,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> BatchPlan:
     """Read the files (a force-volume file: its header only) into the items of a batch.
 
     ``curve``: the label or index of one curve to take from each file (a map pixel:
     ``"iy,ix"``).  ``strict``: a file that cannot be read raises :class:`DataError` (the
     single-file behaviour) instead of becoming a :class:`LoadFailure` item.
+    ``deflection_sensitivity`` [m/V] and ``spring_constant`` [N/m] replace the files'
+    (:meth:`~tapgrowth.io.curves.Curve.with_calibration`; a map's pixels get them when read).
     """
     from tapgrowth.io import load, open_map
 
@@ -231,10 +253,23 @@ def plan_batch(
                 else:
                     pixels = [(iy, ix) for iy in range(shape[0]) for ix in range(shape[1])]
                 plan.items.extend(
-                    PixelRef(path, iy, ix, sensitivity, invert, src) for iy, ix in pixels
+                    PixelRef(
+                        path,
+                        iy,
+                        ix,
+                        sensitivity,
+                        invert,
+                        src,
+                        deflection_sensitivity,
+                        spring_constant,
+                    )
+                    for iy, ix in pixels
                 )
                 continue
             cs = load(p, sensitivity=sensitivity, invert=invert)
+            cs = cs.with_calibration(
+                deflection_sensitivity=deflection_sensitivity, spring_constant=spring_constant
+            )
             plan.items.extend([_pick(cs, curve)] if curve is not None else list(cs))
         except Exception as exc:
             if strict:
@@ -254,10 +289,7 @@ def single_curve(plan: BatchPlan) -> Curve | None:
         return None
     item = plan.items[0]
     if isinstance(item, PixelRef):
-        from tapgrowth.io.registry import pixel_curve
-
-        curve: Curve = pixel_curve(item.path, item.iy, item.ix, item.sensitivity, item.invert)
-        return curve.with_metadata(source=item.source)
+        return item.read()
     if isinstance(item, LoadFailure):
         raise DataError(item.reason)
     return item
@@ -458,11 +490,7 @@ def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, An
         return failure_row(item, item.reason, kind, model, method, profile)
     try:
         if isinstance(item, PixelRef):
-            from tapgrowth.io.registry import pixel_curve
-
-            curve = pixel_curve(item.path, item.iy, item.ix, item.sensitivity, item.invert)
-            if item.source:
-                curve = curve.with_metadata(source=item.source)
+            curve = item.read()
         else:
             curve = item
         curve.validate()

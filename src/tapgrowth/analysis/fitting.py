@@ -126,6 +126,11 @@ class FitResult:
         lmfit's fit report (scaled parameters).
     curve : str
         ``file#curve`` of the data.
+    calibration : dict
+        The calibration of the curve (spring constant, deflection and amplitude
+        sensitivities, their sources, the header's warnings:
+        :meth:`~tapgrowth.io.curves.CurveMetadata.calibration_record`); not used by the fit,
+        recorded with it.
     """
 
     model: str
@@ -145,6 +150,7 @@ class FitResult:
     message: str = ""
     report: str = ""
     curve: str = ""
+    calibration: dict[str, Any] = field(default_factory=dict)
 
     @property
     def residuals(self) -> FloatArray:
@@ -195,6 +201,7 @@ class FitResult:
             "correlations": self.correlations,
             "success": self.success,
             "message": self.message,
+            "calibration": self.calibration,
         }
 
 
@@ -474,6 +481,7 @@ def fit_curve(
         message=str(res.message),
         report=lmfit.fit_report(res),
         curve=f"{curve.metadata.source}#{curve.label}",
+        calibration=curve.metadata.calibration_record(),
     )
 
 

@@ -51,20 +51,31 @@ class OpenedFile:
     shape: tuple[int, int] | None = None
     sensitivity: float | None = None
     invert: bool | None = None
+    deflection_sensitivity: float | None = None
+    spring_constant: float | None = None
 
 
 def open_file(
-    path: Path, name: str, sensitivity: float | None = None, invert: bool | None = None
+    path: Path,
+    name: str,
+    sensitivity: float | None = None,
+    invert: bool | None = None,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> OpenedFile:
     """Read ``path`` (shown as ``name``) with the reader :func:`tapgrowth.io.load` picks; a
     force-volume map (any format :func:`tapgrowth.io.open_map` opens) records its shape.
+    ``deflection_sensitivity`` [m/V] and ``spring_constant`` [N/m] replace the file's
+    (:meth:`~tapgrowth.io.curves.Curve.with_calibration`).
 
     Raises :class:`DataError` naming ``name`` when it cannot be read."""
     from tapgrowth.io import detect_format, load, open_map
 
     try:
         fmt = detect_format(path)
-        cs = load(path, sensitivity=sensitivity, invert=invert)
+        cs = load(path, sensitivity=sensitivity, invert=invert).with_calibration(
+            deflection_sensitivity=deflection_sensitivity, spring_constant=spring_constant
+        )
         shape: tuple[int, int] | None = None
         fmap = open_map(path, sensitivity=sensitivity, invert=invert)
         if fmap is not None:
@@ -75,7 +86,22 @@ def open_file(
     except (ValueError, OSError, KeyError, ImportError) as exc:
         msg = str(exc).replace(str(path), name) or type(exc).__name__
         raise DataError(msg if name in msg else f"{name}: {msg}") from None
-    return OpenedFile(path, name, cs, fmt, shape, sensitivity, invert)
+    return OpenedFile(
+        path, name, cs, fmt, shape, sensitivity, invert, deflection_sensitivity, spring_constant
+    )
+
+
+def checked_input(text: str, cls: type, field_name: str, flag: str) -> float | None:
+    """A text box's value (blank: None) read and checked against the range of field
+    ``field_name`` of parameter class ``cls``, as the command line checks ``flag``."""
+    import dataclasses
+
+    from tapgrowth.cli.common import check_value
+
+    if not text or not text.strip():
+        return None
+    f = next(x for x in dataclasses.fields(cls) if x.name == field_name)
+    return float(check_value(f, text.strip(), flag))
 
 
 def parse_value(text: str, unit: str, name: str) -> float | None:
@@ -276,6 +302,12 @@ class DataPage:
         self.invert = pn.widgets.Select(
             label="invert amplitude", options=["reader decides", "invert", "do not invert"]
         )
+        self.deflection_sensitivity = pn.widgets.TextInput(
+            label="deflection sensitivity, InvOLS (blank: the file's), e.g. 50nm/V", value=""
+        )
+        self.spring_constant = pn.widgets.TextInput(
+            label="spring constant (blank: the file's), e.g. 0.1N/m", value=""
+        )
         self.recalibrate = pn.widgets.Button(label="Apply calibration")
         self.recalibrate.on_click(self._reopen)
         self.message = pn.pane.HTML("", visible=False)
@@ -341,6 +373,8 @@ class DataPage:
                 self.open_button,
                 self.sensitivity,
                 self.invert,
+                self.deflection_sensitivity,
+                self.spring_constant,
                 self.recalibrate,
                 pn.pane.Markdown("### Fit"),
                 self.fit_model,
@@ -388,6 +422,22 @@ class DataPage:
         sens = parse_value(self.sensitivity.value, "m/V", "--sensitivity")
         inv = {"reader decides": None, "invert": True, "do not invert": False}[self.invert.value]
         return sens, inv
+
+    def _overrides(self) -> tuple[float | None, float | None]:
+        """The deflection sensitivity [m/V] and spring constant [N/m] the user typed (None:
+        the file's), checked as ``--deflection-sensitivity`` and ``--spring-constant``."""
+        from tapgrowth.params import Calibration, Cantilever
+
+        defl = checked_input(
+            self.deflection_sensitivity.value,
+            Calibration,
+            "deflection_sensitivity",
+            "--deflection-sensitivity",
+        )
+        k = checked_input(
+            self.spring_constant.value, Cantilever, "spring_constant", "--spring-constant"
+        )
+        return defl, k
 
     def _build_fix(self, *_: Any) -> None:
         pn = self.pn
@@ -456,7 +506,7 @@ class DataPage:
         """Open a file (already checked to be an upload or under the data directory)."""
         try:
             sens, inv = self._calibration()
-            opened = open_file(path, name, sens, inv)
+            opened = open_file(path, name, sens, inv, *self._overrides())
         except (DataError, ParameterError) as exc:
             self.error(exc)
             return
@@ -476,7 +526,11 @@ class DataPage:
             if opened.shape
             else opened.format
         )
-        self.info.object = _info(f"{name}: {kind}, {len(cs)} curve(s)")
+        md = cs[0].metadata
+        k = f"; spring constant {md.spring_constant:.4g} N/m" if md.spring_constant else ""
+        k += f" ({md.sources['spring_constant']})" if k and "spring_constant" in md.sources else ""
+        warn = "".join(f"; WARNING: {w}" for w in md.warnings)
+        self.info.object = _info(f"{name}: {kind}, {len(cs)} curve(s){k}{warn}")
         labels = [c.label for c in cs]
         self.curve_select.options = labels
         self.map_box.visible = opened.shape is not None
@@ -612,6 +666,8 @@ class DataPage:
                 sensitivity=opened.sensitivity,
                 invert=opened.invert,
                 strict=True,
+                deflection_sensitivity=opened.deflection_sensitivity,
+                spring_constant=opened.spring_constant,
             )
             options = {"model": req.model, **req.options()}
             return run_batch(plan, "fit", options, progress=_Hook())

@@ -13,7 +13,7 @@ from typing import Any, TypeVar
 
 import click
 
-from tapgrowth.cli.common import Quantity
+from tapgrowth.cli.common import SETTINGS, checked_option
 from tapgrowth.fileio import file_sha256
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -33,11 +33,12 @@ def spectrum_options(func: F) -> F:
     """``--prony``, ``--equilibrium-modulus``, ``--creep-spectrum``, ``--glassy-compliance``
     (parameters ``prony``, ``equilibrium_modulus``, ``creep_spectrum``, ``glassy_compliance``;
     pass them to :func:`tapgrowth.materials.load_spectrum`)."""
-    func = click.option(
+    func = checked_option(
         "--glassy-compliance",
-        type=Quantity("1/Pa"),
+        SETTINGS["glassy_compliance"],
+        "J_g of --creep-spectrum [1/Pa]",
         default=0.0,
-        help="J_g of --creep-spectrum [1/Pa].  [default: 0]",
+        show_default=True,
     )(func)
     func = click.option(
         "--creep-spectrum",
@@ -46,11 +47,12 @@ def spectrum_options(func: F) -> F:
         help="The polymer's creep spectrum (generalized Kelvin-Voigt) instead: two columns "
         "λ_i [s] and J_i [1/Pa].",
     )(func)
-    func = click.option(
+    func = checked_option(
         "--equilibrium-modulus",
-        type=Quantity("Pa"),
+        SETTINGS["equilibrium_modulus"],
+        "G_e of --prony [Pa] (0: a fluid, which the growth models refuse)",
         default=0.0,
-        help="G_e of --prony [Pa] (0: a fluid, which the growth models refuse).  [default: 0]",
+        show_default=True,
     )(func)
     func = click.option(
         "--prony",

@@ -13,10 +13,16 @@ from typing import Any, TypeVar
 
 import click
 
+from tapgrowth.params import param_field
 from tapgrowth.units import UnitError, parse_quantity
 
 __all__ = [
+    "SETTINGS",
+    "CheckedValue",
+    "CommandSettings",
     "Quantity",
+    "check_value",
+    "checked_option",
     "clean_errors",
     "dump_json",
     "field_help",
@@ -48,6 +54,115 @@ class Quantity(click.ParamType):  # type: ignore[type-arg]
             return parse_quantity(str(value), self.si_unit, name=name)
         except UnitError as exc:
             fail(str(exc))  # one line, exit code 2
+
+
+class CheckedValue(click.ParamType):  # type: ignore[type-arg]
+    """A value of parameter field ``f`` (:func:`tapgrowth.params.param_field`), read and
+    checked when the command line is parsed: a quantity of the field's unit (``10nm``; a bare
+    number is SI) or an integer for an ``integer`` field, within the field's range
+    (:func:`tapgrowth.params.check_field`, the check the simulator's parameters get).  A
+    word of ``words`` (``auto``) is passed through as is.  A bad value is a one-line error
+    naming the option, the value and the allowed range, exit code 2, before anything runs."""
+
+    def __init__(self, f: dataclasses.Field[Any], *, words: Sequence[str] = ()) -> None:
+        md = f.metadata
+        self.field = f
+        self.unit = str(md.get("unit", ""))
+        self.integer = bool(md.get("integer"))
+        self.words = tuple(w.lower() for w in words)
+        self.name = "integer" if self.integer else "quantity"
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
+        base = "N" if self.integer else f"Q[{self.unit or '1'}]"
+        return "|".join([*self.words, base]) if self.words else base
+
+    def allowed(self) -> str:
+        """The allowed range as text: ``(0, 1e-05] m`` (plus the words)."""
+        from tapgrowth.params import range_text
+
+        text = range_text(self.field)
+        return " or ".join([*self.words, text]) if self.words else text
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        from tapgrowth.errors import ParameterError
+
+        try:
+            return check_value(self.field, value, _param_flag(param), words=self.words)
+        except ParameterError as exc:
+            fail(str(exc))
+
+
+def check_value(
+    f: dataclasses.Field[Any], value: Any, flag: str, *, words: Sequence[str] = ()
+) -> Any:
+    """``value`` (text with a unit, or a number in SI) read and checked against parameter
+    field ``f`` (:func:`tapgrowth.params.check_field`): the float (int for an ``integer``
+    field), or a word of ``words`` as given.  :class:`~tapgrowth.errors.ParameterError` of
+    one line naming ``flag``, the value and the allowed range.  The check of
+    :class:`CheckedValue` (command-line options) and of the app's inputs."""
+    from tapgrowth.errors import ParameterError
+    from tapgrowth.params import check_field, range_text
+
+    low_words = tuple(w.lower() for w in words)
+    if isinstance(value, str) and value.strip().lower() in low_words:
+        return value.strip().lower()
+    allowed = " or ".join([*low_words, range_text(f)])
+    unit = str(f.metadata.get("unit", ""))
+    if isinstance(value, bool):
+        raise ParameterError(f"{flag} = {value!r}: not a number (allowed: {allowed})")
+    if isinstance(value, int | float):
+        number: float | int = value
+    elif f.metadata.get("integer"):
+        try:
+            number = int(str(value).strip())
+        except ValueError:
+            raise ParameterError(
+                f"{flag} = {value!r}: not an integer (allowed: {allowed})"
+            ) from None
+    else:
+        try:
+            number = parse_quantity(str(value), unit, name=f"{flag} = {value!r}")
+        except UnitError as exc:
+            raise ParameterError(f"{exc} (allowed: {allowed})") from None
+    try:
+        return check_field(f, number)
+    except ParameterError:
+        bare = isinstance(value, int | float) or _is_number(str(value))
+        si = f" ({number:g} {unit})" if unit and not bare else ""
+        raise ParameterError(f"{flag} = {value}{si} is out of range: allowed {allowed}") from None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _param_flag(param: click.Parameter | None) -> str:
+    """The option's longest flag (``--free-amplitude``), for messages."""
+    if isinstance(param, click.Option) and param.opts:
+        return max(param.opts, key=len)
+    return f"--{param.name.replace('_', '-')}" if param is not None and param.name else "value"
+
+
+def checked_option(
+    flag: str,
+    f: dataclasses.Field[Any],
+    help: str,
+    *,
+    name: str | None = None,
+    default: Any = None,
+    show_default: bool = False,
+    words: Sequence[str] = (),
+) -> Callable[[F], F]:
+    """A click option whose value is checked against field ``f``'s unit and range at parse
+    time (:class:`CheckedValue`); its help ends with the allowed range."""
+    kind = CheckedValue(f, words=words)
+    decls = [flag] if name is None else [flag, name]
+    text = help.rstrip(".") + f".  Allowed: {kind.allowed()}."
+    return click.option(*decls, type=kind, default=default, show_default=show_default, help=text)
 
 
 def fail(message: str) -> None:
@@ -193,6 +308,128 @@ def parameter_options(
         return func
 
     return decorate
+
+
+@dataclasses.dataclass(frozen=True)
+class CommandSettings:
+    """The settings of the data commands' options that are not parameters of a physical
+    model (``fit``'s sampler, the batch executor, a spectrum's end values, ``--t0``): their
+    units and ranges, for :func:`checked_option`.  The physical options take the fields of
+    the parameter dataclasses themselves (:mod:`tapgrowth.params`)."""
+
+    walkers: int = param_field(
+        32,
+        "",
+        "",
+        "mcmc: ensemble size; from 2 (the smallest ensemble; the sampler needs an even number "
+        "of at least twice the free parameters, checked when they are known) to 100000 (an "
+        "ensemble far larger than any posterior needs)",
+        2,
+        100_000,
+        low_inclusive=True,
+        integer=True,
+    )
+    steps: int = param_field(
+        3000,
+        "",
+        "",
+        "mcmc: steps per walker; from 1 to 1e8 (days of sampling for the cheapest model)",
+        1,
+        100_000_000,
+        low_inclusive=True,
+        integer=True,
+    )
+    burn: int = param_field(
+        1000,
+        "",
+        "",
+        "mcmc: steps discarded as burn-in; from 0 to 1e8 (as --steps, which must exceed it)",
+        0,
+        100_000_000,
+        low_inclusive=True,
+        integer=True,
+    )
+    seed: int = param_field(
+        0,
+        "",
+        "",
+        "mcmc: seed of the random numbers; from 0 to 1e9 (within a 32-bit seed)",
+        0,
+        1_000_000_000,
+        low_inclusive=True,
+        integer=True,
+    )
+    piezo_velocity: float = param_field(
+        400e-9,
+        "m/s",
+        "v_p",
+        "piezo velocity of a measured retract; positive (the piezo moves: the time is the "
+        "travel over v_p) and at most 1 mm/s, the simulator's bound "
+        "(tapgrowth.params.Experiment)",
+        0.0,
+        1e-3,
+    )
+    t0: float = param_field(
+        0.0,
+        "s",
+        "t_0",
+        "start of the growth on the retract; from 0 (the start of the segment) to 1e6 s "
+        "(some ten days, longer than any curve)",
+        0.0,
+        1e6,
+        low_inclusive=True,
+    )
+    chunk_size: int = param_field(
+        1,
+        "",
+        "",
+        "curves per task; from 1 to 1e6 (more curves than a 1024 x 1024 map)",
+        1,
+        1_000_000,
+        low_inclusive=True,
+        integer=True,
+    )
+    workers: int = param_field(
+        1,
+        "",
+        "",
+        "local workers; from 0 (one per core) to 4096 (more cores than any one machine)",
+        0,
+        4096,
+        low_inclusive=True,
+        integer=True,
+    )
+    equilibrium_modulus: float = param_field(
+        0.0,
+        "Pa",
+        "G_e",
+        "equilibrium modulus of a relaxation spectrum; from 0 (a fluid) to 1e13 Pa (ten "
+        "times diamond's Young's modulus, 1.1 TPa)",
+        0.0,
+        1e13,
+        low_inclusive=True,
+    )
+    glassy_compliance: float = param_field(
+        0.0,
+        "1/Pa",
+        "J_g",
+        "glassy compliance of a creep spectrum; from 0 to 1 1/Pa (a modulus of 1 Pa, softer "
+        "than any gel)",
+        0.0,
+        1.0,
+        low_inclusive=True,
+    )
+
+    def __post_init__(self) -> None:
+        from tapgrowth.params import validate_fields
+
+        validate_fields(self)
+
+
+#: ``{name: field}`` of :class:`CommandSettings`
+SETTINGS: dict[str, dataclasses.Field[Any]] = {
+    f.name: f for f in dataclasses.fields(CommandSettings)
+}
 
 
 def given(values: Mapping[str, Any], names: Iterable[str]) -> dict[str, Any]:

@@ -12,15 +12,101 @@ import numpy as np
 
 from tapgrowth.analysis.fit_models import fit_model_names
 from tapgrowth.cli._spectrum import spectrum_options
-from tapgrowth.cli.common import Quantity, clean_errors, dump_json
+from tapgrowth.cli.common import SETTINGS, checked_option, clean_errors, dump_json
 from tapgrowth.cli.sweep import executor_options
 from tapgrowth.errors import DataError, ParameterError
+from tapgrowth.params import Calibration, Cantilever, Experiment
 
 __all__ = ["fit", "inspect", "rates"]
 
 #: a batch of more curves than this prints a summary line instead of one line per curve
 _MAX_LINES = 100
 _SENS_HELP = "amplitude sensitivity (e.g. 12nm/V) to calibrate an amplitude recorded in V"
+
+
+def _field(cls: type, name: str) -> Any:
+    """The dataclass field ``name`` of parameter class ``cls`` (its unit and range)."""
+    import dataclasses
+
+    return next(f for f in dataclasses.fields(cls) if f.name == name)
+
+
+def _calibration_options(f: Any) -> Any:
+    """``--sensitivity``, ``--deflection-sensitivity`` and ``--spring-constant``: the user's
+    calibration instead of the file's, checked against :class:`tapgrowth.params.Calibration`
+    and :attr:`tapgrowth.params.Cantilever.spring_constant`."""
+    f = checked_option(
+        "--spring-constant",
+        _field(Cantilever, "spring_constant"),
+        "spring constant of the lever (e.g. 0.1N/m) instead of the file's; recorded with the "
+        "result (rates and fits read the amplitude only)",
+    )(f)
+    f = checked_option(
+        "--deflection-sensitivity",
+        _field(Calibration, "deflection_sensitivity"),
+        "deflection sensitivity, InvOLS (e.g. 50nm/V) instead of the file's: rescales the "
+        "deflection channel; recorded with the result",
+    )(f)
+    return checked_option("--sensitivity", _field(Calibration, "sensitivity"), _SENS_HELP)(f)
+
+
+def _piezo_velocity_option(f: Any) -> Any:
+    return checked_option(
+        "--piezo-velocity",
+        SETTINGS["piezo_velocity"],
+        "v_p (default: the file's metadata or its time channel)",
+    )(f)
+
+
+def _calibration_json(plan: Any) -> dict[str, Any]:
+    """``{file: CurveMetadata.calibration_record()}`` of the batch's files (a map: its first
+    pixel's), for the JSON of ``rates`` and ``fit``."""
+    from tapgrowth.analysis.batch import LoadFailure
+
+    out: dict[str, Any] = {}
+    for item in plan.items:
+        if isinstance(item, LoadFailure):
+            continue
+        key = getattr(item, "source", None) or getattr(item, "path", None)
+        if key is None:
+            key = item.metadata.source
+        if key in out:
+            continue
+        try:
+            curve = _item_curve(item)
+        except Exception:  # the row records the failure
+            continue
+        out[key] = curve.metadata.calibration_record()
+    return out
+
+
+def _calibration_text(record: dict[str, Any]) -> str:
+    """One line of what calibration a result used: value and source of each."""
+    parts = []
+    for key, what, unit in (
+        ("spring_constant", "spring constant", "N/m"),
+        ("deflection_sensitivity", "deflection sensitivity", "m/V"),
+    ):
+        v = record[f"{key}_{unit.replace('/', '_per_')}"]
+        if v is not None:
+            parts.append(f"{what} {_fmt(v, unit)} ({record['sources'].get(key, 'file')})")
+    return "calibration: " + (", ".join(parts) or "none stated")
+
+
+def _calibration_lines(record: dict[str, Any]) -> list[str]:
+    """The calibration lines of a text output: the values and their sources when the user
+    gave one (an option), and the header's warnings."""
+    lines = []
+    if any(v.startswith("--") for v in record["sources"].values()):
+        lines.append(_calibration_text(record))
+    return lines + [f"WARNING: {w}" for w in record["warnings"]]
+
+
+def _echo_calibration(records: dict[str, Any]) -> None:
+    """:func:`_calibration_lines` of each file of a batch."""
+    for file, rec in records.items():
+        for line in _calibration_lines(rec):
+            click.echo(f"{file}: {line}")
 
 
 def _load(path: str, sensitivity: float | None, invert: bool | None) -> Any:
@@ -51,14 +137,27 @@ def _invert_option(f: Any) -> Any:
 
 
 def _inspect_force_volume(
-    file: str, sensitivity: float | None, invert: bool | None, as_json: bool
+    file: str,
+    sensitivity: float | None,
+    invert: bool | None,
+    as_json: bool,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> None:
     """``inspect`` of a force-volume map: dims, channels and units, segments, metadata."""
     from tapgrowth.io.forcevolume import load_force_volume
 
     with load_force_volume(file, sensitivity=sensitivity, invert=invert) as fv:
         d = fv.describe()
-        first = fv.curve(0, 0)
+        first = fv.curve(0, 0).with_calibration(
+            deflection_sensitivity=deflection_sensitivity, spring_constant=spring_constant
+        )
+    if deflection_sensitivity is not None or spring_constant is not None:
+        d["metadata"] = {**d["metadata"], **first.metadata.calibration_record()}
+        d["metadata"]["spring_constant"] = first.metadata.spring_constant
+        d["metadata"]["deflection_sensitivity"] = first.metadata.deflection_sensitivity
+        if deflection_sensitivity is not None:
+            d["channels"] = {**d["channels"], "deflection": "m"}
     d["amplitude_range_first_pixel"] = [
         float(np.nanmin(first.retract.amplitude)),
         float(np.nanmax(first.retract.amplitude)),
@@ -89,9 +188,11 @@ def _inspect_force_volume(
         ("resonance_frequency", "Hz"),
         ("quality_factor", ""),
         ("sensitivity", "m/V"),
+        ("deflection_sensitivity", "m/V"),
     ):
         if md.get(key) is not None:
-            click.echo(f"  {key}: {_fmt(md[key], unit)}")
+            src = (md.get("sources") or {}).get(key)
+            click.echo(f"  {key}: {_fmt(md[key], unit)}" + (f" (from {src})" if src else ""))
     if d["free_amplitude_per_pixel"]:
         click.echo("  free_amplitude: per pixel (variable free_amplitude)")
     if "title" in d["attrs"]:
@@ -100,19 +201,34 @@ def _inspect_force_volume(
 
 @click.command("inspect")
 @click.argument("file", type=click.Path(dir_okay=True))
-@click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
+@_calibration_options
 @_invert_option
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
 @clean_errors
-def inspect(file: str, sensitivity: float | None, invert: bool | None, as_json: bool) -> None:
+def inspect(
+    file: str,
+    sensitivity: float | None,
+    invert: bool | None,
+    as_json: bool,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
+) -> None:
     """Show the curves, segments, channels (units, calibration) and metadata of FILE."""
     from tapgrowth.cli.formats import describe_lines
     from tapgrowth.io import describe, detect_format
 
     if Path(file).exists() and detect_format(file) == "forcevolume":
-        _inspect_force_volume(file, sensitivity, invert, as_json)
+        _inspect_force_volume(
+            file, sensitivity, invert, as_json, deflection_sensitivity, spring_constant
+        )
         return
-    d = describe(file, sensitivity=sensitivity, invert=invert)
+    d = describe(
+        file,
+        sensitivity=sensitivity,
+        invert=invert,
+        deflection_sensitivity=deflection_sensitivity,
+        spring_constant=spring_constant,
+    )
     if as_json:
         click.echo(dump_json(d))
         return
@@ -136,11 +252,10 @@ def _batch_options(f: Any) -> Any:
         help="keep finished curves in this directory; the same command run again after an "
         "interruption computes only the missing ones",
     )(f)
-    f = click.option(
+    f = checked_option(
         "--chunk-size",
-        type=click.IntRange(min=1),
-        default=None,
-        help="curves per task (default: about 16 tasks per worker, at most 64 curves)",
+        SETTINGS["chunk_size"],
+        "curves per task (default: about 16 tasks per worker, at most 64 curves)",
     )(f)
     return executor_options(f)
 
@@ -198,14 +313,9 @@ def _run_batch(
     "rates", short_help="Growth rates of the abrupt decrease (Fig. 4), one row per curve."
 )
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
-@click.option(
-    "--piezo-velocity",
-    type=Quantity("m/s"),
-    default=None,
-    help="v_p (default: the file's metadata or its time channel)",
-)
+@_piezo_velocity_option
 @click.option("--curve", "which", default=None, help="one curve of each file: label or index")
-@click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
+@_calibration_options
 @_invert_option
 @click.option("--json", "as_json", is_flag=True, help="print JSON (one row per curve)")
 @click.option(
@@ -232,6 +342,8 @@ def rates(
     workers: int | None,
     scheduler: str | None,
     use_dask: bool,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> None:
     """Growth rates (Fig. 4): the initial slope of the abrupt decrease on each retract.
 
@@ -242,7 +354,13 @@ def rates(
     from tapgrowth.analysis.outputs import write_batch_outputs
 
     plan = plan_batch(
-        files, sensitivity=sensitivity, invert=invert, curve=which, strict=len(files) == 1
+        files,
+        sensitivity=sensitivity,
+        invert=invert,
+        curve=which,
+        strict=len(files) == 1,
+        deflection_sensitivity=deflection_sensitivity,
+        spring_constant=spring_constant,
     )
     rows = _run_batch(
         plan,
@@ -261,6 +379,7 @@ def rates(
     if out_dir is not None:
         written = write_batch_outputs(out_dir, plan, rows, "rates", "", ["rate", "initial_rate"])
     n_failed = sum(1 for r in rows if r["status"] == "failed")
+    calibration = _calibration_json(plan)
     if as_json:
         click.echo(
             dump_json(
@@ -269,10 +388,12 @@ def rates(
                     "n_curves": len(rows),
                     "n_failed": n_failed,
                     "n_no_event": sum(1 for r in rows if r["status"] == "no growth event"),
+                    "calibration": calibration,
                 }
             )
         )
         return
+    _echo_calibration(calibration)
     for r in rows if len(rows) <= _MAX_LINES else []:
         head = f"{r['file']}" + (f" curve {r['curve']}: " if r["curve"] is not None else ": ")
         if r["status"] != "ok":
@@ -325,9 +446,11 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
     return out
 
 
-def _t0(value: str) -> float | str:
+def _t0(value: str | float) -> float | str:
     from tapgrowth.units import UnitError, parse_quantity
 
+    if isinstance(value, float):  # checked by the option (CheckedValue)
+        return value
     if value.strip().lower() == "auto":
         return "auto"
     try:
@@ -425,21 +548,20 @@ def _with_spectrum_shape(func: Any) -> Any:
     show_default=True,
     help="Eq. A11 as printed, the Eq. A9 variant, or a nonlinear model of the core",
 )
-@click.option(
-    "--free-amplitude", type=Quantity("m"), default=None, help="A_f (default: the file's metadata)"
+@checked_option(
+    "--free-amplitude",
+    _field(Experiment, "free_amplitude"),
+    "A_f (default: the file's metadata)",
 )
-@click.option(
-    "--piezo-velocity",
-    type=Quantity("m/s"),
-    default=None,
-    help="v_p (default: the file's metadata or its time channel)",
-)
-@click.option(
+@_piezo_velocity_option
+@checked_option(
     "--t0",
-    "t0_text",
+    SETTINGS["t0"],
+    "start of the growth on the retract: auto, or a time (e.g. 1.2ms)",
+    name="t0_text",
     default="auto",
     show_default=True,
-    help="start of the growth on the retract: auto, or a time (e.g. 1.2ms)",
+    words=("auto",),
 )
 @click.option(
     "--fix",
@@ -454,7 +576,7 @@ def _with_spectrum_shape(func: Any) -> Any:
     default=None,
     help="one curve of each file: label or index (a map pixel: 'iy,ix'); default: all",
 )
-@click.option("--sensitivity", type=Quantity("m/V"), default=None, help=_SENS_HELP)
+@_calibration_options
 @_invert_option
 @click.option("--json", "as_json", is_flag=True, help="print JSON")
 @click.option(
@@ -473,14 +595,20 @@ def _with_spectrum_shape(func: Any) -> Any:
     help="least squares (values, stderr, correlations) or posterior sampling (emcee; "
     "medians, 68/95 % intervals, convergence diagnostics; docs/inference.md)",
 )
-@click.option(
-    "--walkers", type=int, default=32, show_default=True, help="mcmc: ensemble size (even)"
+@checked_option(
+    "--walkers", SETTINGS["walkers"], "mcmc: ensemble size (even)", default=32, show_default=True
 )
-@click.option("--steps", type=int, default=3000, show_default=True, help="mcmc: steps per walker")
-@click.option(
-    "--burn", type=int, default=1000, show_default=True, help="mcmc: steps discarded as burn-in"
+@checked_option(
+    "--steps", SETTINGS["steps"], "mcmc: steps per walker", default=3000, show_default=True
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="mcmc: seed of the run")
+@checked_option(
+    "--burn",
+    SETTINGS["burn"],
+    "mcmc: steps discarded as burn-in",
+    default=1000,
+    show_default=True,
+)
+@checked_option("--seed", SETTINGS["seed"], "mcmc: seed of the run", default=0, show_default=True)
 @click.option(
     "--prior",
     "prior_items",
@@ -537,6 +665,8 @@ def fit(
     profile: bool = False,
     shape: Any = None,
     shape_source: dict[str, Any] | None = None,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> None:
     """Fit Eq. A11 / A9 or a nonlinear growth model to the retract segment of each curve.
 
@@ -568,8 +698,15 @@ def fit(
     fix = _parse_fix(fix_items, compare_text or model)
     t0 = _t0(t0_text)
     plan = plan_batch(
-        files, sensitivity=sensitivity, invert=invert, curve=which, strict=len(files) == 1
+        files,
+        sensitivity=sensitivity,
+        invert=invert,
+        curve=which,
+        strict=len(files) == 1,
+        deflection_sensitivity=deflection_sensitivity,
+        spring_constant=spring_constant,
     )
+
     options: dict[str, Any] = {
         "model": model,
         "free_amplitude": free_amplitude,
@@ -636,12 +773,14 @@ def fit(
             atomic_write_text(Path(out_dir) / "spectrum.json", dump_json(spectrum_json) + "\n")
             written.append("spectrum.json")
     n_failed = sum(1 for r in rows if r["status"] != "ok")
+    calibration = _calibration_json(plan)
     if as_json:
         doc: dict[str, Any] = {
             "model": model,
             "rows": [nest_fit_row(r, model) for r in rows],
             "n_curves": len(rows),
             "n_failed": n_failed,
+            "calibration": calibration,
         }
         if spectrum_json is not None:
             doc["spectrum"] = spectrum_json
@@ -694,6 +833,7 @@ def fit(
                 )
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json).strip())
+    _echo_calibration(calibration)
     if written:
         click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
 
@@ -773,6 +913,8 @@ def _fit_one(
             "fixed" if not v["vary"] else ("± -" if v["stderr"] is None else f"± {v['stderr']:.4g}")
         )
         click.echo(f"  {k:{w}s} = {v['value']:.6g} {se} {v['unit']}")
+    for line in _calibration_lines(d["calibration"]):
+        click.echo(f"  {line}")
     if not res.success:
         click.echo(
             "WARNING: the least-squares fit stopped before converging "
@@ -850,6 +992,8 @@ def _posterior_one(
             f"R-hat {dg['rhat'][k]:.4f})"
         )
     click.echo(("" if post.converged else "WARNING: ") + post.message)
+    for line in _calibration_lines(d["calibration"]):
+        click.echo(f"  {line}")
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json))
     if ident is not None:
@@ -863,10 +1007,7 @@ def _item_curve(item: Any) -> Any:
     from tapgrowth.analysis.batch import PixelRef
 
     if isinstance(item, PixelRef):
-        from tapgrowth.io.registry import pixel_curve
-
-        c = pixel_curve(item.path, item.iy, item.ix, item.sensitivity, item.invert)
-        return c.with_metadata(source=item.source) if item.source else c
+        return item.read()
     return item
 
 

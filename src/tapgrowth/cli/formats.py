@@ -62,15 +62,20 @@ def describe_lines(d: dict[str, Any]) -> list[str]:
     amp_unit = "m"
     if d.get("curves"):
         amp_unit = d["curves"][0]["amplitude_unit"]
+    sources = md.get("sources") or {}
     for key, unit in (
         ("spring_constant", "N/m"),
+        ("deflection_sensitivity", "m/V"),
         ("resonance_frequency", "Hz"),
         ("quality_factor", ""),
         ("piezo_velocity", "m/s"),
         ("free_amplitude", amp_unit),
     ):
         if md.get(key) is not None:
-            lines.append(f"  {key}: {_fmt(md[key], unit)}")
+            src = f" (from {sources[key]})" if sources.get(key) else ""
+            lines.append(f"  {key}: {_fmt(md[key], unit)}{src}")
+    for w in d.get("warnings") or md.get("warnings") or []:
+        lines.append(f"  WARNING: {w}")
     if md.get("set_point") is not None:
         lines.append(f"  set_point: {md['set_point']:g} {md.get('set_point_unit', '')}")
     rows = d.get("channels") or []

@@ -12,7 +12,7 @@ from typing import Any, TypeVar
 import click
 
 from tapgrowth.batch.store import PointResult
-from tapgrowth.cli.common import clean_errors, dump_json, fail
+from tapgrowth.cli.common import SETTINGS, checked_option, clean_errors, dump_json, fail
 from tapgrowth.errors import ParameterError, TapgrowthError
 
 __all__ = ["ProgressBar", "executor_options", "sweep"]
@@ -36,11 +36,10 @@ def executor_options(func: F) -> F:
         metavar="ADDRESS",
         help="Run on a Dask cluster: scheduler address (tcp://host:8786) or scheduler file.",
     )(func)
-    func = click.option(
+    func = checked_option(
         "--workers",
-        type=click.IntRange(min=0),
-        default=None,
-        help="Local workers: N >= 2 a process pool of N, 0 one per core, 1 serial "
+        SETTINGS["workers"],
+        "Local workers: N >= 2 a process pool of N, 0 one per core, 1 serial "
         "(default).  With --dask: the LocalCluster's worker count.",
     )(func)
     return func

@@ -75,11 +75,21 @@ def describe(
     sensitivity: float | None = None,
     invert: bool | None = None,
     format: str | None = None,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> dict[str, Any]:
-    """What ``tapgrowth inspect`` shows (see :func:`tapgrowth.io.registry.describe`)."""
+    """What ``tapgrowth inspect`` shows (see :func:`tapgrowth.io.registry.describe`);
+    ``deflection_sensitivity`` [m/V] and ``spring_constant`` [N/m] replace the file's."""
     from tapgrowth.io.registry import describe as _describe
 
-    return _describe(path, sensitivity=sensitivity, invert=invert, format=format)
+    return _describe(
+        path,
+        sensitivity=sensitivity,
+        invert=invert,
+        format=format,
+        deflection_sensitivity=deflection_sensitivity,
+        spring_constant=spring_constant,
+    )
 
 
 def open_map(

@@ -267,6 +267,15 @@ class CurveMetadata:
         What was done to the amplitude, in order (``"sign inverted"``, ``"x 12 nm/V"``).
     header : mapping
         The raw header entries ``{key: text}`` (for ``inspect``).
+    deflection_sensitivity : float or None
+        Deflection sensitivity (InvOLS) [m/V] of the deflection channel, applied (or found
+        in the file); None when the file states none.
+    sources : mapping
+        Where the calibrations came from: ``{"spring_constant" | "deflection_sensitivity":
+        text}``, the header key (``"file: Spring Constant (Deflection Error)"``) or the
+        option that set it (``"--spring-constant"``).
+    warnings : tuple of str
+        What a user should know about the header (two different spring constants, ...).
     """
 
     source: str = ""
@@ -281,12 +290,29 @@ class CurveMetadata:
     sensitivity: float | None = None
     calibration: tuple[str, ...] = ()
     header: Mapping[str, str] = field(default_factory=dict)
+    deflection_sensitivity: float | None = None
+    sources: Mapping[str, str] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     def summary(self) -> dict[str, Any]:
         """The fields that matter, without the raw header (JSON-ready, SI)."""
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "header"}
         d["calibration"] = list(self.calibration)
+        d["sources"] = dict(self.sources)
+        d["warnings"] = list(self.warnings)
         return d
+
+    def calibration_record(self) -> dict[str, Any]:
+        """The calibration a result used, for its JSON: ``{"spring_constant_N_per_m",
+        "deflection_sensitivity_m_per_V", "amplitude_sensitivity_m_per_V", "sources",
+        "warnings"}`` (None where the file states none)."""
+        return {
+            "spring_constant_N_per_m": self.spring_constant,
+            "deflection_sensitivity_m_per_V": self.deflection_sensitivity,
+            "amplitude_sensitivity_m_per_V": self.sensitivity,
+            "sources": dict(self.sources),
+            "warnings": list(self.warnings),
+        }
 
 
 @dataclass(frozen=True)
@@ -394,6 +420,78 @@ class Curve:
             ),
         )
 
+    def with_calibration(
+        self,
+        *,
+        deflection_sensitivity: float | None = None,
+        spring_constant: float | None = None,
+    ) -> Curve:
+        """A copy with the user's deflection sensitivity [m/V] and spring constant [N/m]
+        instead of the file's (CLI ``--deflection-sensitivity``, ``--spring-constant``);
+        None keeps the file's.  The deflection is rescaled: V × s, or m × s / (the file's
+        sensitivity); both are recorded in ``metadata.sources`` and ``calibration``.
+
+        Raises :class:`ParameterError` naming the option when the curve has no deflection
+        channel or one that cannot be recalibrated (in N, or in m with no recorded
+        sensitivity).  Growth rates and fits read the amplitude only: neither value
+        changes them; they are recorded with the result.
+        """
+        md = self.metadata
+        src = md.source or "the curve"
+        sources = dict(md.sources)
+        notes = list(md.calibration)
+        segs = self.segments
+        if deflection_sensitivity is not None:
+            s = deflection_sensitivity
+            if not (math.isfinite(s) and s > 0):
+                raise ParameterError(f"--deflection-sensitivity = {s!r} m/V: must be > 0")
+            units = {seg.deflection_unit for seg in segs if seg.deflection is not None}
+            if not units:
+                raise ParameterError(
+                    f"--deflection-sensitivity: {src} has no deflection channel (channels: "
+                    f"{', '.join(segs[0].channels())})"
+                )
+            other = sorted(units - {"V", "m"})
+            if other:
+                raise ParameterError(
+                    f"--deflection-sensitivity: the deflection of {src} is in {other[0]}, not "
+                    "in V or m: a deflection sensitivity alone cannot recalibrate it"
+                )
+            if "m" in units and md.deflection_sensitivity is None:
+                raise ParameterError(
+                    f"--deflection-sensitivity: the deflection of {src} is in m with no "
+                    "sensitivity in the file to replace: it cannot be recalibrated"
+                )
+            old = md.deflection_sensitivity
+
+            def rescale(seg: Segment) -> Segment:
+                if seg.deflection is None:
+                    return seg
+                f = s if seg.deflection_unit == "V" else s / (old or s)
+                return dataclasses.replace(seg, deflection=seg.deflection * f, deflection_unit="m")
+
+            segs = tuple(rescale(seg) for seg in segs)
+            was = f"; the file's {old * 1e9:.6g} nm/V" if old is not None else ""
+            notes.append(f"deflection x {s * 1e9:.6g} nm/V (--deflection-sensitivity{was})")
+            sources["deflection_sensitivity"] = "--deflection-sensitivity"
+        if spring_constant is not None:
+            k = spring_constant
+            if not (math.isfinite(k) and k > 0):
+                raise ParameterError(f"--spring-constant = {k!r} N/m: must be > 0")
+            was = f"; the file's {md.spring_constant:.6g} N/m" if md.spring_constant else ""
+            notes.append(f"spring constant {k:.6g} N/m (--spring-constant{was})")
+            sources["spring_constant"] = "--spring-constant"
+        new_md = dataclasses.replace(
+            md,
+            deflection_sensitivity=deflection_sensitivity
+            if deflection_sensitivity is not None
+            else md.deflection_sensitivity,
+            spring_constant=spring_constant if spring_constant is not None else md.spring_constant,
+            sources=sources,
+            calibration=tuple(notes),
+        )
+        return dataclasses.replace(self, segments=segs, metadata=new_md)
+
     def inverted(self) -> Curve:
         """The amplitude with its sign changed (a channel recorded inverted)."""
         segs = tuple(s.scaled_amplitude(-1.0, s.amplitude_unit) for s in self.segments)
@@ -454,6 +552,18 @@ class CurveSet:
     def with_metadata(self, **changes: Any) -> CurveSet:
         """Every curve with metadata fields changed (e.g. ``piezo_velocity=4e-7``)."""
         return self.map(lambda c: c.with_metadata(**changes))
+
+    def with_calibration(
+        self, *, deflection_sensitivity: float | None = None, spring_constant: float | None = None
+    ) -> CurveSet:
+        """Every curve with the user's calibration (see :meth:`Curve.with_calibration`)."""
+        if deflection_sensitivity is None and spring_constant is None:
+            return self
+        return self.map(
+            lambda c: c.with_calibration(
+                deflection_sensitivity=deflection_sensitivity, spring_constant=spring_constant
+            )
+        )
 
 
 def estimate_noise(y: FloatArray) -> float:

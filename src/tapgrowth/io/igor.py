@@ -44,9 +44,10 @@ AC mode (tapping): Asylum writes the lock-in's ``Amp`` (in m: already × ``AmpIn
 V as ``AmpV``/``Amp`` with values in volts) and ``Phase`` (degrees) as columns of the same
 wave as ``Raw``/``Defl``/``ZSnsr``; both are read as above.  A contact-mode file (no
 amplitude column) is refused as a growth curve ("no amplitude channel; channels found:
-Raw, Defl, ZSnsr") but :func:`read_ibw_channels` reads its columns (what ``inspect`` and the
-comparison with afmformats use).  Asylum's ARDF force maps are another format
-(:mod:`tapgrowth.io.ardf`: recognised and refused with the advice to export ``.ibw``).
+Raw, Defl, ZSnsr") but :func:`read_ibw_channels` reads its columns (what ``inspect``,
+:func:`describe_ibw`, and the comparison with afmformats use).  Asylum's ARDF force maps
+are another format (:mod:`tapgrowth.io.ardf`: recognised and refused with the advice to
+export ``.ibw``).
 
 :data:`READER` is the :class:`~tapgrowth.io.reader.Reader` of this format; its ``sniff``
 recognises an Igor binary wave from its header (version 1, 2, 3 or 5 and a valid header
@@ -396,6 +397,7 @@ def read_ibw(path: str | Path, *, apply_amp_invols: bool = True, piezo: str = "a
         sensitivity=sensitivity,
         calibration=calibration,
         header=header,
+        **_calibration_record(note, d_unit),
     )
     name = _decode(hdr.get("bname", b"")).strip("\0") or p.stem
     curve = Curve(index=0, segments=tuple(segments), metadata=md, label=name)
@@ -406,6 +408,96 @@ def read_ibw(path: str | Path, *, apply_amp_invols: bool = True, piezo: str = "a
         curves=(curve,),
         header={"wave": name, "ibw version": str(wave.get("version")), "channels": found},
     )
+
+
+def _calibration_record(note: Mapping[str, str], defl_unit: str) -> dict[str, Any]:
+    """``deflection_sensitivity`` [m/V] (the note's ``InvOLS``, which a deflection in m
+    already carries) and the ``sources`` of it and of the spring constant."""
+    sources: dict[str, str] = {}
+    if _num(note, "SpringConstant") is not None:
+        sources["spring_constant"] = "file: SpringConstant (wave note)"
+    invols = _num(note, "InvOLS")
+    if invols is None or invols <= 0:
+        return {"deflection_sensitivity": None, "sources": sources}
+    sources["deflection_sensitivity"] = "file: InvOLS (wave note)"
+    if defl_unit == "V":  # a deflection in V does not carry it: it is only stated
+        sources["deflection_sensitivity"] += ", not applied (deflection in V)"
+    return {"deflection_sensitivity": invols, "sources": sources}
+
+
+def describe_ibw(
+    path: str | Path, *, sensitivity: float | None = None, invert: bool | None = None
+) -> dict[str, Any]:
+    """What ``inspect`` shows of an ``.ibw`` (:func:`tapgrowth.io.registry.describe`): a
+    curve with an amplitude channel is read and summarised; a contact-mode curve (no
+    amplitude column) is described from its columns and note (channels, InvOLS, spring
+    constant), ``usable`` False with the reason it cannot be analysed."""
+    from tapgrowth.io.registry import summarise
+
+    ch = read_ibw_channels(path)
+    names = list(ch.names)
+    if _find(names, _AMP_M + _AMP_V) is not None:
+        cs = READER.read(Path(path), sensitivity=sensitivity, invert=invert)
+        d = summarise(cs, title=READER.title, sensitivity=sensitivity)
+        d["warnings"] = list(cs[0].metadata.warnings)
+        return d
+    note = ch.note
+    idf = _find(names, _DEFL_M + _DEFL_V)
+    d_unit = ""
+    if idf is not None:
+        v = ch.data[names[idf]]
+        volts = names[idf].lower() in _DEFL_V or float(np.nanmax(np.abs(v))) > _DEFL_MAX_M
+        d_unit = "V" if volts else "m"
+    record = _calibration_record(note, d_unit)
+    invols = record["deflection_sensitivity"]
+    rows = []
+    for i, n in enumerate(names):
+        row: dict[str, Any] = {
+            "channel": n,
+            "unit": ch.data_unit or "",
+            "sensitivity": None,
+            "sensitivity_unit": "",
+            "source": "none",
+            "note": "",
+        }
+        if i == idf:
+            row.update(unit=d_unit, role="deflection")
+            if invols is not None:
+                row.update(
+                    sensitivity=invols,
+                    sensitivity_unit="m/V",
+                    source="InvOLS (wave note)",
+                    note="already applied" if d_unit == "m" else "not applied",
+                )
+        rows.append(row)
+    mode = note.get("ImagingMode", "")
+    reason = (
+        f"{path}: Asylum {mode + ' mode ' if mode else ''}force curve: no amplitude channel; "
+        f"channels found: {', '.join(names)} (growth rates and fits need the oscillation "
+        "amplitude of a tapping-mode (AC) force curve)"
+    )
+    header = {"imaging mode": mode} if mode else {}
+    header["channels"] = ", ".join(names)
+    return {
+        "file": str(path),
+        "format": READER.name,
+        "title": READER.title,
+        "n_curves": 1,
+        "channels": rows,
+        "header": header,
+        "metadata": {
+            "spring_constant": _num(note, "SpringConstant"),
+            "resonance_frequency": _num(note, "DriveFrequency", "ThermalFrequency"),
+            "quality_factor": _num(note, "ThermalQ"),
+            "piezo_velocity": _num(note, "RetractVelocity", "Velocity"),
+            **record,
+            "warnings": [],
+        },
+        "curves": [],
+        "usable": False,
+        "reason": reason,
+        "warnings": [],
+    }
 
 
 @dataclass(frozen=True)
@@ -526,6 +618,12 @@ class IgorReader:
         if invert:
             cs = cs.map(lambda c: c.inverted())
         return cs
+
+    def describe_func(
+        self, path: Path, *, sensitivity: float | None = None, invert: bool | None = None
+    ) -> dict[str, Any]:
+        """What ``inspect`` shows, contact-mode curves included (:func:`describe_ibw`)."""
+        return describe_ibw(path, sensitivity=sensitivity, invert=invert)
 
     def channels(self, path: Path) -> IbwChannels:
         """Every column as stored (:func:`read_ibw_channels`), contact mode included."""

@@ -26,7 +26,16 @@ of the scanner or scan list that the channel's ``[Sens. X]`` names:
   ``sensitivity=`` [m/V] replaces the header's.
 * Phase: ``Sens. Phase`` without unit means degrees per volt (as Gwyddion reads it); the
   segment holds radians.
-* Deflection: ``Sens. DeflSens`` (nm/V → m, or V when the header gives no unit).
+* Deflection: ``Sens. DeflSens`` in nm/V → m.  NanoScope 9 headers (the MultiMode 8 files)
+  write it without a unit (``\@Sens. DeflSens: V 27.39000``); it is the deflection
+  sensitivity (InvOLS), in nm/V as in the headers that state a unit
+  (``V 72.76923 nm/V``, NanoScope 8.15) and as pyfmreader reads it
+  (``defl_sens_nmbyV``); a unitless value is read as nm/V and the channel's notes say so.
+* Spring constant: every channel section has a ``Spring Constant`` [N/m]; the one used is
+  the amplitude channel's (a tapping-mode curve), else the deflection channel's (the one a
+  force is computed from, F = k × DeflSens × V), else the first channel's.  When the
+  sections disagree (the Sapphire file: 90 N/m in Deflection Error, 0.0678 N/m in Height
+  Sensor) the metadata's ``warnings`` say so, which one is used and why.
 * Height Sensor: ``Sens. ZsensSens`` nm/V → m.
 * The piezo axis: the ramp ``@4:Ramp size: V [Sens. Zsens] (…) r V`` × ``Sens. Zsens``
   [nm/V] = ramp length L; n samples at steps L/n (as pyfmreader), 0 at the retracted end,
@@ -95,6 +104,9 @@ _ROLE_NAMES: dict[str, tuple[str, ...]] = {
     ),
     "height": ("height sensor", "z sensor", "height", "zsensor"),
 }
+
+#: the soft scales of a deflection channel: the deflection sensitivity (InvOLS), nm/V
+_DEFL_SENS = ("sens. deflsens", "sens. deflection")
 
 _LENGTH = {"pm": 1e-12, "nm": 1e-9, "~m": 1e-6, "um": 1e-6, "µm": 1e-6, "mm": 1e-3, "m": 1.0}
 _VOLT = {"uV": 1e-6, "mV": 1e-3, "V": 1.0, "kV": 1e3}
@@ -352,6 +364,8 @@ def _si_of(numerator: str, soft: str | None, role: str) -> tuple[str, float] | N
     if not u:
         if role == "phase" or (soft or "").lower() == "sens. phase":
             return "rad", math.pi / 180.0  # unitless Sens. Phase: degrees per volt
+        if (soft or "").lower() in _DEFL_SENS:
+            return "m", 1e-9  # unitless Sens. DeflSens: nm/V (module docstring)
         return None
     for prefix, f in (("f", 1e-15), ("p", 1e-12), ("n", 1e-9), ("u", 1e-6), ("m", 1e-3)):
         for base in ("A", "N", "Pa"):
@@ -472,16 +486,59 @@ class NanoscopeFile:
         rev = _float_text(fl.get("Reverse vel.")) if fl else None
         self.forward_velocity = fwd * zsens if fwd and zsens else None  # m/s
         self.reverse_velocity = rev * zsens if rev and zsens else None
-        self.spring_constant = _float_text(c0.section.get("Spring Constant"))
-        amp = self.channel_by_role("amplitude")
-        if amp is not None:
-            k = _float_text(amp.section.get("Spring Constant"))
-            self.spring_constant = k if k else self.spring_constant
+        self.spring_constant, self.spring_constant_channel, self.warnings = self._spring()
         self.drive_frequency = self._scaled_si("DriveFrequency", "Hz")
         self.drive_amplitude = self._scaled_si("DriveAmplitude", "V")
         self.set_point, self.set_point_unit = self._set_point()
         scan_size = scan.get("Scan Size") if scan else None
         self.scan_size = _length(scan_size) if scan_size else None
+
+    def _spring(self) -> tuple[float | None, str, tuple[str, ...]]:
+        """The spring constant [N/m], the channel section it is read from, and a warning
+        when the channel sections state different ones (module docstring)."""
+        stated = [
+            (c.name, k)
+            for c in self.channels
+            if (k := _float_text(c.section.get("Spring Constant"))) is not None and k > 0
+        ]
+        if not stated:
+            return None, "", ()
+        by_name = dict(stated)
+        chosen, why = stated[0], "the first channel's"
+        for role, reason in (
+            ("amplitude", "the amplitude channel's: the channel that is analysed"),
+            (
+                "deflection",
+                "the deflection channel's: the one a force is computed from, F = k × DeflSens × V",
+            ),
+        ):
+            c = self.channel_by_role(role)
+            if c is not None and c.name in by_name:
+                chosen, why = (c.name, by_name[c.name]), reason
+                break
+        if len({k for _, k in stated}) < 2:
+            return chosen[1], chosen[0], ()
+        listing = ", ".join(f"{k:g} N/m ({n})" for n, k in stated)
+        check = ""
+        fds = _sens(self.sections, "Sens. ForceDeflSens")
+        defl = self.channel_by_role("deflection")
+        if (
+            fds is not None
+            and fds.value
+            and fds.unit.strip() == "nN/V"
+            and defl is not None
+            and defl.si_unit == "m"
+            and defl.si_per_volt > 0
+        ):
+            check = (
+                f"; the header's @Sens. ForceDeflSens / DeflSens gives "
+                f"{fds.value * 1e-9 / defl.si_per_volt:.3g} N/m"
+            )
+        msg = (
+            f"the header holds different spring constants: {listing}; using {chosen[1]:g} N/m "
+            f"of the {chosen[0]} section ({why}){check}; --spring-constant sets another"
+        )
+        return chosen[1], chosen[0], (msg,)
 
     def _zsens(self) -> float:
         v = _sens(self.sections, "Sens. Zsens") or _sens(self.sections, "Sens. Zscan")
@@ -623,6 +680,11 @@ class NanoscopeFile:
                     sens_value = sv.value
                     sens_unit = sv.unit.removesuffix("/V").strip() if sv.unit else ""
                     conv = _si_of(sens_unit, zs.soft, role)
+                    if conv is not None and not sens_unit and zs.soft.lower() in _DEFL_SENS:
+                        notes.append(
+                            f"'@{zs.soft}' = {sv.value:g} (no unit): read as nm/V, the unit "
+                            "of the deflection sensitivity"
+                        )
                     if conv is None:
                         notes.append(
                             f"'@{zs.soft}' = {sv.value:g} {sv.unit or '(no unit)'}: left in V"
@@ -829,6 +891,7 @@ class NanoscopeFile:
             sens = None
         if self.invert:
             notes.append("sign inverted")
+        defl_sens, sources = self._calibration_sources()
         return CurveMetadata(
             source=self.source,
             format="nanoscope",
@@ -840,7 +903,23 @@ class NanoscopeFile:
             sensitivity=sens,
             calibration=tuple(notes),
             header=self.header_summary(),
+            deflection_sensitivity=defl_sens,
+            sources=sources,
+            warnings=self.warnings,
         )
+
+    def _calibration_sources(self) -> tuple[float | None, dict[str, str]]:
+        """The deflection sensitivity [m/V] of the header (None without one) and where the
+        spring constant and it come from (``CurveMetadata.sources``)."""
+        sources: dict[str, str] = {}
+        if self.spring_constant is not None:
+            sources["spring_constant"] = f"file: Spring Constant ({self.spring_constant_channel})"
+        defl = self.channel_by_role("deflection")
+        if defl is None or defl.si_unit != "m":
+            return None, sources
+        unitless = " (no unit: read as nm/V)" if not defl.sensitivity_unit else ""
+        sources["deflection_sensitivity"] = f"file: @{defl.soft_scale}{unitless}"
+        return defl.si_per_volt, sources
 
     def header_summary(self) -> dict[str, str]:
         """The header entries that matter here (for ``inspect`` and the metadata)."""
@@ -922,16 +1001,21 @@ class NanoscopeFile:
             "header": self.header_summary(),
             "usable": amp is not None,
             "reason": "" if amp is not None else self.no_amplitude_message(),
+            "warnings": list(self.warnings),
         }
         if amp is not None:
             c = self.curve_at(0)
             d["metadata"] = c.metadata.summary()
             d["curves"] = [c.summary_dict()]
         else:
+            defl_sens, sources = self._calibration_sources()
             d["metadata"] = {
                 "spring_constant": self.spring_constant,
                 "piezo_velocity": self.forward_velocity,
                 "resonance_frequency": self.drive_frequency,
+                "deflection_sensitivity": defl_sens,
+                "sources": sources,
+                "warnings": list(self.warnings),
             }
             d["curves"] = []
         return d

@@ -49,6 +49,7 @@ __all__ = [
     "pixel_curve",
     "reader",
     "readers",
+    "with_calibration",
 ]
 
 #: (format name, module holding its ``READER``), in sniffing order.
@@ -237,6 +238,8 @@ def describe(
     sensitivity: float | None = None,
     invert: bool | None = None,
     format: str | None = None,
+    deflection_sensitivity: float | None = None,
+    spring_constant: float | None = None,
 ) -> dict[str, Any]:
     """What ``inspect`` shows: file, format, curves, and per channel its unit and calibration.
 
@@ -245,7 +248,10 @@ def describe(
     "sensitivity", "sensitivity_unit", "source", "note"}`` (``source``: the header key the
     sensitivity came from, ``"--sensitivity"``, or ``"none"``).  A reader with a
     ``describe_func`` (NanoScope, the recognised-only formats) answers without needing an
-    amplitude channel; others are read and summarised.
+    amplitude channel; others are read and summarised.  ``deflection_sensitivity`` [m/V]
+    and ``spring_constant`` [N/m] replace the file's (see
+    :meth:`~tapgrowth.io.curves.Curve.with_calibration`); ``metadata["sources"]`` says
+    where each value came from, ``warnings`` what the header gets wrong.
     """
     p = Path(path)
     _check_file(p)
@@ -255,9 +261,68 @@ def describe(
         d = dict(fn(p, sensitivity=sensitivity, invert=invert))
         d.setdefault("format", r.name)
         d.setdefault("title", r.title)
-        return d
+        return with_calibration(d, deflection_sensitivity, spring_constant)
     cs = r.read(p, sensitivity=sensitivity, invert=invert)
-    return summarise(cs, title=r.title, sensitivity=sensitivity)
+    cs = cs.with_calibration(
+        deflection_sensitivity=deflection_sensitivity, spring_constant=spring_constant
+    )
+    d = summarise(cs, title=r.title, sensitivity=sensitivity)
+    d["warnings"] = list(cs[0].metadata.warnings)
+    if deflection_sensitivity is not None:
+        for row in d["channels"]:
+            if row["channel"] == "deflection":
+                row.update(
+                    sensitivity=deflection_sensitivity,
+                    sensitivity_unit="m/V",
+                    source="--deflection-sensitivity",
+                )
+    return d
+
+
+def with_calibration(
+    d: dict[str, Any], deflection_sensitivity: float | None, spring_constant: float | None
+) -> dict[str, Any]:
+    """A :func:`describe` dictionary with the user's deflection sensitivity [m/V] and spring
+    constant [N/m] in place of the file's (channel rows, metadata, curves; sources say so).
+    :class:`ParameterError` naming the option for a file without a deflection channel."""
+    if deflection_sensitivity is None and spring_constant is None:
+        return d
+    rows = d.get("channels") or []
+    if deflection_sensitivity is not None:
+        defl = [
+            row for row in rows if row.get("role") == "deflection" or row["channel"] == "deflection"
+        ]
+        if not defl:
+            names = ", ".join(str(row["channel"]) for row in rows)
+            raise ParameterError(
+                f"--deflection-sensitivity: {d['file']} has no deflection channel "
+                f"(channels: {names})"
+            )
+        for row in defl:
+            old = row.get("sensitivity") if row.get("sensitivity_unit") == "m/V" else None
+            was = f"replaces the file's {old * 1e9:.6g} nm/V" if old else "the file states none"
+            row.update(
+                unit="m",
+                sensitivity=deflection_sensitivity,
+                sensitivity_unit="m/V",
+                source="--deflection-sensitivity",
+                note="; ".join(x for x in (row.get("note", ""), was) if x),
+            )
+    for md in [d.get("metadata") or {}, *(c.get("metadata") or {} for c in d.get("curves") or [])]:
+        sources = dict(md.get("sources") or {})
+        if deflection_sensitivity is not None:
+            md["deflection_sensitivity"] = deflection_sensitivity
+            sources["deflection_sensitivity"] = "--deflection-sensitivity"
+        if spring_constant is not None:
+            md["spring_constant"] = spring_constant
+            sources["spring_constant"] = "--spring-constant"
+        md["sources"] = sources
+    if deflection_sensitivity is not None:
+        for c in d.get("curves") or []:
+            for seg in c.get("segments") or []:
+                if "deflection" in seg.get("channels", {}):
+                    seg["channels"]["deflection"] = "m"
+    return d
 
 
 def summarise(cs: CurveSet, *, title: str = "", sensitivity: float | None = None) -> dict[str, Any]:
