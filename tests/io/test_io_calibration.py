@@ -257,6 +257,21 @@ def test_a_deflection_sensitivity_without_a_deflection_is_refused(tmp_path: Path
         assert not out.exists()
 
 
+def test_a_deflection_in_newtons_is_refused_naming_it() -> None:
+    f = DATA / "fmt-jpk-fd_spot3-0192.jpk-force"  # vDeflection calibrated to N
+    r = run("inspect", f, "--deflection-sensitivity", "40nm/V")
+    assert r.exit_code == 2
+    assert r.output.strip() == (
+        f"error: --deflection-sensitivity: the deflection of {f} (vDeflection) is in N, not in "
+        "V or m: a deflection sensitivity alone cannot recalibrate it"
+    )
+    d = json.loads(run("inspect", f, "--json", "--spring-constant", "0.05N/m").output)
+    assert d["metadata"]["spring_constant"] == 0.05
+    assert d["metadata"]["sources"]["deflection_sensitivity"] == (
+        "file: vDeflection distance conversion"
+    )
+
+
 def test_a_map_pixel_gets_the_overrides(tmp_path: Path) -> None:
     p = tmp_path / "map.spm"
     mk.make_nanoscope(p, shape=(2, 2), samples=128)

@@ -1070,12 +1070,19 @@ class JpkFile:
                 drive_a = _number(h, key)
                 if drive_a is not None:
                     extra["jpk.drive_amplitude"] = repr(drive_a)
+        sources: dict[str, str] = {}
+        if spring is not None:
+            sources["spring_constant"] = "file: vDeflection force conversion (spring constant)"
+        if d_sens is not None:
+            sources["deflection_sensitivity"] = "file: vDeflection distance conversion"
         fields: dict[str, Any] = {
             "piezo_velocity": v,
             "spring_constant": spring,
             "resonance_frequency": drive_f,
             "set_point": setpoint,
             "set_point_unit": "V" if setpoint is not None else "",
+            "deflection_sensitivity": d_sens,
+            "sources": sources,
         }
         return fields, extra
 

@@ -279,6 +279,10 @@ def describe(
     return d
 
 
+#: channel names of a deflection in the ``describe`` rows of the readers
+_DEFLECTION_NAMES = ("deflection", "vdeflection", "defl", "deflv", "deflection error")
+
+
 def with_calibration(
     d: dict[str, Any], deflection_sensitivity: float | None, spring_constant: float | None
 ) -> dict[str, Any]:
@@ -290,7 +294,9 @@ def with_calibration(
     rows = d.get("channels") or []
     if deflection_sensitivity is not None:
         defl = [
-            row for row in rows if row.get("role") == "deflection" or row["channel"] == "deflection"
+            row
+            for row in rows
+            if row.get("role") == "deflection" or str(row["channel"]).lower() in _DEFLECTION_NAMES
         ]
         if not defl:
             names = ", ".join(str(row["channel"]) for row in rows)
@@ -298,6 +304,13 @@ def with_calibration(
                 f"--deflection-sensitivity: {d['file']} has no deflection channel "
                 f"(channels: {names})"
             )
+        for row in defl:
+            if row.get("unit") not in ("V", "m"):
+                raise ParameterError(
+                    f"--deflection-sensitivity: the deflection of {d['file']} "
+                    f"({row['channel']}) is in {row.get('unit') or 'no unit'}, not in V or m: "
+                    "a deflection sensitivity alone cannot recalibrate it"
+                )
         for row in defl:
             old = row.get("sensitivity") if row.get("sensitivity_unit") == "m/V" else None
             was = f"replaces the file's {old * 1e9:.6g} nm/V" if old else "the file states none"
