@@ -249,6 +249,14 @@ def test_reduced_run_writes_its_files(small_run: tuple[Path, FigureResult]) -> N
     assert {"fig11s-kv-tauN-slope", "fig11s-posterior-p-trend", "fig11s-comparison"} <= set(ids)
     for c in checks:
         assert c["agrees"] in ("true", "false") and c["note"]
+        # the note's first word is the verdict (it once said "agrees" on a failed check)
+        assert c["note"].split(" ")[0].startswith("agrees") == (c["agrees"] == "true"), c
+    # one Kelvin-Voigt element and the cylinder make no slow regime (docs/paper-notes.md)
+    by_id = {c["id"]: c for c in checks}
+    for case in ("kv", "cylinder"):
+        row = by_id[f"fig11s-{case}-slow-regime"]
+        assert row["agrees"] == "false"
+        assert row["note"].startswith("disagrees (this polymer makes no slow regime): ≤ 1.5")
 
 
 def test_study_checks_stay_out_of_paper_checks() -> None:
@@ -336,3 +344,12 @@ def test_report_shows_the_study_checks_and_paper_checks_csv_does_not(
     own = _read(full_report.outdir / "fig11_study_checks.csv")
     assert {r["id"] for r in own} == study_ids
     assert "fig11s-kv-tauN-slope" in full_report.index.read_text(encoding="utf-8")
+
+
+def test_a_failed_check_says_so() -> None:
+    from tapgrowth.reproduce.base import Check
+
+    ok = Check("x", "q", "p", "c", "", "s", True, "agrees: below 2 %")
+    assert m._worded(ok) is ok
+    bad = m._worded(Check("x", "q", "p", "c", "", "s", False, "agrees: below 2 %"))
+    assert bad.note == "disagrees: agreement needs below 2 %" and not bad.agrees

@@ -31,8 +31,9 @@ Diagnostics.  The integrated autocorrelation time τ of each parameter is emcee'
 over the ensemble (Goodman & Weare; :func:`emcee.autocorr.integrated_time`), the right one
 for an ensemble whose walkers are not independent chains; the effective sample size is
 n_walkers × n_kept / τ.  The rank-normalised split R-hat of Vehtari et al. (Bayesian
-Analysis 16, 667 (2021); :func:`arviz.rhat`) over :data:`RHAT_GROUPS` disjoint groups of
-walkers checks that the walkers agree.  A run is ``converged`` when the kept chain is longer
+Analysis 16, 667 (2021); :func:`~tapgrowth.analysis.rhat.split_rhat_rank`, the computation of
+:func:`arviz.rhat`) over :data:`RHAT_GROUPS` disjoint groups of walkers checks that the
+walkers agree.  A run is ``converged`` when the kept chain is longer
 than :data:`TAU_FACTOR` τ of every parameter (emcee's advice) and every R-hat is below
 :data:`RHAT_MAX`; otherwise the ``message`` says why and the intervals must not be trusted.
 """
@@ -49,6 +50,7 @@ from numpy.typing import NDArray
 
 from tapgrowth.analysis.fit_models import FitProblem, fit_model
 from tapgrowth.analysis.fitting import FitResult, fit_curve
+from tapgrowth.analysis.rhat import split_rhat_rank
 from tapgrowth.errors import MissingExtraError, ParameterError
 from tapgrowth.io.curves import Curve
 
@@ -446,7 +448,7 @@ class Posterior:
 RHAT_GROUPS = 4
 
 
-def _grouped_rhat(az: Any, chain: FloatArray, names: Sequence[str]) -> Any:
+def _grouped_rhat(chain: FloatArray, names: Sequence[str]) -> dict[str, float]:
     """Rank-normalised split R-hat with the walkers pooled into :data:`RHAT_GROUPS` groups,
     each group's walkers concatenated into one series.  One walker of an ensemble is a short
     correlated series (n_kept/τ effective samples): R-hat over single walkers would
@@ -455,7 +457,7 @@ def _grouped_rhat(az: Any, chain: FloatArray, names: Sequence[str]) -> Any:
     nw = chain.shape[0]
     g = RHAT_GROUPS if nw % RHAT_GROUPS == 0 else 2
     grouped = chain.reshape(g, nw // g * chain.shape[1], chain.shape[2])
-    return az.rhat(az.convert_to_dataset({n: grouped[:, :, j] for j, n in enumerate(names)}))
+    return {n: split_rhat_rank(grouped[:, :, j]) for j, n in enumerate(names)}
 
 
 def posterior_problem(fit: FitResult, fix: Mapping[str, float] | None = None) -> FitProblem:
@@ -549,7 +551,6 @@ def sample_posterior(
         (:func:`~tapgrowth.analysis.fitting.fit_curve`).
     """
     emcee = _emcee()
-    az = _arviz()
     fm = fit_model(model)
     fix = dict(fit_options.get("fix") or {})
     fm.check_fixed(fix)
@@ -569,7 +570,7 @@ def sample_posterior(
     chain = np.ascontiguousarray(np.swapaxes(sampler.get_chain(discard=burn), 0, 1))
     logp = np.ascontiguousarray(sampler.get_log_prob(discard=burn).T)
     taus = emcee.autocorr.integrated_time(np.swapaxes(chain, 0, 1), tol=0, quiet=True)
-    rh = _grouped_rhat(az, chain, problem.free)
+    rh = _grouped_rhat(chain, problem.free)
     return Posterior(
         fit=fit,
         problem=problem,
@@ -578,7 +579,7 @@ def sample_posterior(
         prior=bounds,
         acceptance_fraction=float(np.mean(sampler.acceptance_fraction)),
         autocorr_time={n: float(taus[j]) for j, n in enumerate(problem.free)},
-        rhat={n: float(rh[n].values) for n in problem.free},
+        rhat={n: float(rh[n]) for n in problem.free},
         steps=int(steps),
         burn=int(burn),
         seed=int(seed),

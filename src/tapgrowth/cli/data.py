@@ -808,8 +808,10 @@ def _posterior_one(
 ) -> None:
     """The single-curve ``fit --method mcmc``: the posterior, its diagnostics and, with
     ``--out``, the chain, a corner plot and the predictive band."""
-    from tapgrowth.analysis.inference import sample_posterior
+    from tapgrowth.analysis.inference import _arviz, sample_posterior
 
+    if out_dir is not None:
+        _arviz()  # posterior.nc is an ArviZ InferenceData: refused before sampling
     file = curve.metadata.source
     opts = {k: v for k, v in options.items() if k != "model"}
     model = options["model"]
@@ -891,6 +893,9 @@ def _compare(
         fit_model(m)
     opts = {k: v for k, v in options.items() if k != "model"}
     if mcmc is not None:
+        from tapgrowth.analysis.inference import _arviz
+
+        _arviz()  # WAIC and PSIS-LOO: refused before the first fit
         mcmc = {k: v for k, v in mcmc.items() if k != "priors"}
     curves = [_item_curve(c) for c in plan.items if not hasattr(c, "reason")]
     table = compare_batch(curves, models, method=method, mcmc=mcmc, **opts)

@@ -579,8 +579,12 @@ def _checks(res: StudyResult) -> tuple[Check, ...]:
                 "1",
                 "Sec. IV",
                 late > SLOW_REGIME_CHI2,
-                f"agrees (this polymer makes a slow regime): > {SLOW_REGIME_CHI2:g}; "
-                "residuals within the noise give 1",
+                (
+                    f"agrees (this polymer makes a slow regime): > {SLOW_REGIME_CHI2:g}"
+                    if late > SLOW_REGIME_CHI2
+                    else f"disagrees (this polymer makes no slow regime): ≤ {SLOW_REGIME_CHI2:g}"
+                )
+                + "; residuals within the noise give 1",
             )
         )
     for c in ("slow", "both"):
@@ -684,7 +688,19 @@ def _checks(res: StudyResult) -> tuple[Check, ...]:
                 "agrees: within 0.8-1.25 (the posterior is nearly Gaussian)",
             )
         )
-    return tuple(checks)
+    return tuple(_worded(c) for c in checks)
+
+
+def _worded(check: Check) -> Check:
+    """``check`` with a note that starts with its verdict: a note written as ``"agrees: the
+    criterion"`` becomes ``"disagrees: agreement needs the criterion"`` when the check fails
+    (the criterion is stated either way)."""
+    head = "agrees: "
+    if check.agrees or not check.note.startswith(head):
+        return check
+    return dataclasses.replace(
+        check, note="disagrees: agreement needs " + check.note.removeprefix(head)
+    )
 
 
 def _verdict(res: StudyResult) -> str:
