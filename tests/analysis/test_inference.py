@@ -423,3 +423,25 @@ def test_cli_profile_json(csv_file: Path) -> None:
     assert {v["verdict"] for v in d["identifiability"].values()} == {"determined"}
     r = run("fit", csv_file, *COMMON, "--profile")
     assert "identifiability" in r.output
+
+
+def test_cli_without_arviz_refuses_what_needs_it_before_sampling(
+    csv_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """ArviZ (extra mcmc) is needed only for posterior.nc and WAIC/LOO: without it those are
+    refused with the extra's name, exit 2, before any sampling and with nothing written."""
+    import sys
+
+    import tapgrowth.analysis.inference as inference
+
+    def no_sampling(*a: object, **k: object) -> None:
+        raise AssertionError("sampled before refusing")
+
+    monkeypatch.setitem(sys.modules, "arviz", None)  # `import arviz` now fails
+    monkeypatch.setattr(inference, "sample_posterior", no_sampling)
+    mc = ("--method", "mcmc", "--walkers", "8", "--steps", "60", "--burn", "10")
+    for extra in (("--out", str(tmp_path / "o")), ("--compare", "a11,a9")):
+        r = run("fit", csv_file, *COMMON, *mc, *extra)
+        assert r.exit_code == 2, r.output
+        assert "arviz is required for this feature: pip install 'tapgrowth[mcmc]'" in r.output
+    assert not (tmp_path / "o").exists()
