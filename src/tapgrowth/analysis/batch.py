@@ -17,7 +17,9 @@ Rows (plain dicts, the same keys for every row of a batch; SI units):
 ``status``          ``ok`` or ``failed`` (rates also ``no growth event``)
 ``reason``          why not ok (empty when ok)
 fits                ``model``, ``free_amplitude`` [m], ``piezo_velocity`` [m/s], ``t0`` [s],
-                    ``n_points``, ``reduced_chi2``, and for each parameter NAME of the
+                    ``n_points``, ``reduced_chi2``, ``fit_warning`` (the least-squares
+                    warnings, :attr:`~tapgrowth.analysis.fitting.FitResult.warnings`,
+                    joined; empty when none), and for each parameter NAME of the
                     model (:data:`~tapgrowth.analysis.fit_models.FIT_MODELS`) ``NAME`` and
                     ``NAME_stderr`` [SI]; None / NaN where failed
 fits, mcmc          also ``converged`` (bool), ``acceptance_fraction``,
@@ -83,14 +85,22 @@ __all__ = [
 KINDS = ("rates", "fit")
 METHODS = ("leastsq", "mcmc")
 _BASE = ("file", "curve", "y", "x", "status", "reason")
-_FIT_INFO = ("model", "free_amplitude", "piezo_velocity", "t0", "n_points", "reduced_chi2")
+_FIT_INFO = (
+    "model",
+    "free_amplitude",
+    "piezo_velocity",
+    "t0",
+    "n_points",
+    "reduced_chi2",
+    "fit_warning",
+)
 #: the per-parameter posterior columns NAME_KEY: the keys of ``"posterior"`` in ``fit --json``
 POSTERIOR_KEYS = ("median", "q16", "q84", "q025", "q975")
 _MCMC_INFO = ("converged", "acceptance_fraction", "n_effective_min", "rhat_max", "mcmc_message")
 #: the per-parameter profile columns NAME_KEY
 PROFILE_KEYS = ("verdict", "profile_lower", "profile_upper")
 #: columns that hold text or a flag (None where failed), not numbers
-_NOT_NUMBERS = ("converged", "mcmc_message")
+_NOT_NUMBERS = ("converged", "mcmc_message", "fit_warning")
 
 
 @dataclass(frozen=True)
@@ -749,7 +759,7 @@ def map_dataset(
     if kind == "rates":
         cols = [c for c in cols if c != "amplitude_unit"]
     # text columns (a message, a verdict) and the convergence flag are not numbers
-    texts = [c for c in cols if c == "mcmc_message" or c.endswith("_verdict")]
+    texts = [c for c in cols if c in ("mcmc_message", "fit_warning") or c.endswith("_verdict")]
     flags = [c for c in cols if c == "converged"]
     cols = [c for c in cols if c not in texts and c not in flags]
     data = {c: np.full((ny, nx), np.nan) for c in cols}

@@ -49,9 +49,12 @@ from tapgrowth.errors import DataError, ParameterError
 from tapgrowth.io.curves import Curve, estimate_noise
 
 __all__ = [
+    "CONDITION_LIMIT",
     "MODELS",
     "PARAMETERS",
+    "RIDGE_FACTOR",
     "FitResult",
+    "curvature_check",
     "fit_batch",
     "fit_curve",
     "fit_problem",
@@ -126,6 +129,15 @@ class FitResult:
         lmfit's fit report (scaled parameters).
     curve : str
         ``file#curve`` of the data.
+    curvature : dict
+        The check of the curvature matrix (:func:`curvature_check`): ``condition_number``
+        and ``max_correlation`` [1] of the correlation matrix of the free parameters,
+        ``delta_chi2_95`` ``{name: [below, above]}`` [1] (Δχ² at the ends of the quadratic
+        95 % interval, 3.84 for an exact quadratic), ``ridge`` (the parameters whose
+        standard errors it finds unreliable); empty when not computed.
+    warnings : tuple of str
+        What the reader of the values must know (a ridge, an ill-conditioned or singular
+        curvature matrix), each naming the parameters and pointing to ``--profile``.
     """
 
     model: str
@@ -145,6 +157,8 @@ class FitResult:
     message: str = ""
     report: str = ""
     curve: str = ""
+    curvature: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def residuals(self) -> FloatArray:
@@ -195,6 +209,8 @@ class FitResult:
             "correlations": self.correlations,
             "success": self.success,
             "message": self.message,
+            "curvature": self.curvature,
+            "warnings": list(self.warnings),
         }
 
 
@@ -350,6 +366,177 @@ def fit_problem(
     return FitProblem(m, prep.t, prep.z, prep.sigma, _context(prep), fixed)
 
 
+#: Δχ² at the 95 % point of χ² with one degree of freedom (as
+#: :data:`tapgrowth.analysis.identifiability.DELTA_CHI2_95`)
+_DELTA_CHI2_95 = 3.841458820694124
+#: the quadratic interval is trusted when the actual Δχ² at its ends, θ̂ ± 1.96 σ, is within
+#: a factor RIDGE_FACTOR² of the 3.84 a quadratic χ² gives there: χ² grows as the square of
+#: the distance, so a factor RIDGE_FACTOR² in Δχ² is a factor RIDGE_FACTOR in where Δχ²
+#: reaches 3.84 — below 3.84/4 = 0.96 the quadratic 95 % limit still lies inside the actual
+#: 68 % region (the error understated more than twice: a flat ridge); above 4·3.84 the straight
+#: path of the covariance has left a curved valley (a banana, whose profile bends away)
+RIDGE_FACTOR = 2.0
+#: the correlation matrix is numerically singular above this condition number: lmfit's
+#: leastsq differentiates by forward differences of step √ε (ε the double precision), so the
+#: Jacobian's columns carry a relative error of ~√ε ≈ 1.5e-8 and its smallest singular value is
+#: noise below √ε of its largest: cond(JᵀJ) = cond(J)² above 1/ε ≈ 4.5e15 is then not
+#: resolved.  The threshold keeps a factor 10⁴ of margin for a model evaluated to ~1e-6
+#: relative (an ODE, an interpolation) instead of the round-off of an analytic formula:
+#: (1e-6 / 1.5e-8)² ≈ 10⁴ below 4.5e15, i.e. 1e11 (rounded to the decade)
+CONDITION_LIMIT = 1e11
+
+
+def _parameter_label(name: str) -> str:
+    return "t0" if name == "onset_shift" else name
+
+
+def curvature_check(
+    residual: Any, params: Any, covar: Any, redchi: float, names: list[str]
+) -> tuple[dict[str, Any], tuple[str, ...]]:
+    """The check of a least-squares fit's curvature matrix: ``(curvature, warnings)``.
+
+    ``residual(params)`` is the fit's weighted residual (r/σ), ``params`` its best lmfit
+    Parameters, ``covar`` lmfit's covariance of the varied ``names`` (in the fit's scaled
+    coordinates, scaled by the reduced χ² ``redchi``) or None.
+
+    For a χ² that is quadratic in the parameters, the covariance C = (JᵀJ)⁻¹ gives the
+    profile path exactly: holding θ_j at θ̂_j + kσ_j, the others that minimise χ² are
+    θ̂ + k C e_j/σ_j, where Δχ² = k² (Bates & Watts, *Nonlinear Regression Analysis and Its
+    Applications*, Wiley 1988, §6.1; Press et al., *Numerical Recipes*, 3rd ed., §15.6).  The
+    check evaluates χ² at the two ends of that path at k = ±1.96 (the quadratic 95 %
+    interval, Δχ² = 3.84) and flags parameter j when the actual Δχ² is off by more than a
+    factor :data:`RIDGE_FACTOR`² either way, or an end lies beyond a parameter's bound or
+    where the model is undefined (the interval crosses the bound); it also flags a
+    correlation matrix whose condition number exceeds :data:`CONDITION_LIMIT`, and a
+    covariance that could not be estimated.  Two residual evaluations per free parameter.
+    """
+    from tapgrowth.errors import TapgrowthError
+
+    if not names:
+        return {}, ()
+    labels = [_parameter_label(n) for n in names]
+    if covar is None or not np.all(np.isfinite(covar)):
+        return (
+            {
+                "condition_number": None,
+                "max_correlation": None,
+                "delta_chi2_95": {},
+                "ridge": labels,
+            },
+            (
+                "the curvature matrix is singular (no standard errors): "
+                f"{', '.join(labels)} are not determined separately by this curve; fix one "
+                "(--fix) or see --profile",
+            ),
+        )
+    cov = np.asarray(covar, dtype=np.float64) / (redchi if redchi > 0 else 1.0)
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        corr = cov / np.outer(sd, sd)
+    n = len(names)
+    if n > 1 and np.all(np.isfinite(corr)):
+        ev = np.linalg.eigvalsh(corr)
+        cond = float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+        off = np.abs(corr - np.eye(n))
+        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
+        max_corr = float(corr[i, j])
+        pair = (labels[int(i)], labels[int(j)])
+    else:
+        cond, max_corr, pair = 1.0, 0.0, ("", "")
+    chi2_min = float(np.sum(residual(params) ** 2))
+    z95 = math.sqrt(_DELTA_CHI2_95)
+    lo_ok, hi_ok = _DELTA_CHI2_95 / RIDGE_FACTOR**2, _DELTA_CHI2_95 * RIDGE_FACTOR**2
+
+    def chi2_at(trial: Any) -> float | None:
+        try:
+            r = np.asarray(residual(trial), dtype=np.float64)
+        except TapgrowthError:  # the model is not defined there (a range of the core)
+            return None
+        d = float(np.sum(r**2)) - chi2_min
+        return d if math.isfinite(d) and float(np.max(np.abs(r))) < 1e6 else None
+
+    delta: dict[str, list[float | None]] = {}
+    bounds_crossed: dict[str, list[str]] = {}
+    ridge: list[str] = []
+    for k, name in enumerate(names):
+        ends: list[float | None] = []
+        crossed: list[str] = []
+        for sign in (-1.0, 1.0):
+            step = sign * z95 * cov[:, k] / sd[k] if sd[k] > 0 else np.zeros(n)
+            trial = params.copy()
+            out_of = [
+                labels[m]
+                for m, other in enumerate(names)
+                if not trial[other].min <= trial[other].value + float(step[m]) <= trial[other].max
+            ]
+            if out_of:
+                crossed += out_of
+                ends.append(None)
+                continue
+            for m, other in enumerate(names):
+                trial[other].set(value=trial[other].value + float(step[m]))
+            d = chi2_at(trial)
+            if d is not None and d > hi_ok:
+                # the straight path may have left a curved valley: the profile itself at
+                # θ_j = θ̂_j ± 1.96 σ_j (the others refitted from the path's point) decides
+                trial[name].set(vary=False)
+                import lmfit
+
+                try:
+                    refit = lmfit.Minimizer(residual, trial, nan_policy="omit").minimize(
+                        method="leastsq"
+                    )
+                    d = chi2_at(refit.params)
+                except TapgrowthError:
+                    d = None
+            if d is None:
+                crossed.append("the model's domain")
+            ends.append(d)
+        delta[labels[k]] = ends
+        if crossed:
+            bounds_crossed[labels[k]] = sorted(set(crossed))
+        if crossed or any(d is not None and not lo_ok <= d <= hi_ok for d in ends):
+            ridge.append(labels[k])
+    warnings: list[str] = []
+    corr_text = f"largest correlation {pair[0]}–{pair[1]} {max_corr:.6g}, " if n > 1 else ""
+    if ridge:
+        crossing = [lab for lab in ridge if lab in bounds_crossed]
+        limits = sorted({b for lab in crossing for b in bounds_crossed[lab]})
+        what = []
+        if crossing:
+            what.append(
+                f"those of {', '.join(crossing)} reach beyond the bound of {', '.join(limits)}"
+            )
+        what += [
+            f"{lab}'s ends are at Δχ² "
+            + "/".join("-" if d is None else f"{d:.3g}" for d in delta[lab])
+            for lab in ridge
+            if lab not in bounds_crossed
+        ]
+        fix_hint = f" ({' or '.join(pair)})" if n > 1 else ""
+        warnings.append(
+            f"the standard errors of {', '.join(ridge)} are not reliable, a ridge of χ² "
+            f"({corr_text}condition number {cond:.3g}): of the ±1.96σ intervals, where a "
+            f"quadratic χ² has Δχ² = {_DELTA_CHI2_95:.2f}, {'; '.join(what)}. Use --profile "
+            f"for intervals, or --fix one of the parameters the curve cannot separate{fix_hint}"
+        )
+    elif cond > CONDITION_LIMIT:
+        warnings.append(
+            f"the curvature matrix is ill-conditioned ({corr_text}condition number {cond:.3g} "
+            "of the correlation matrix): the standard errors may be wrong. Use --profile, or "
+            f"--fix one of {' or '.join(pair)}"
+        )
+    curvature = {
+        "condition_number": cond,
+        "max_correlation": max_corr,
+        "max_correlation_pair": list(pair),
+        "delta_chi2_95": delta,
+        "bounds_crossed": bounds_crossed,
+        "ridge": ridge,
+    }
+    return curvature, tuple(warnings)
+
+
 def fit_curve(
     curve: Curve,
     model: str = "a11",
@@ -360,6 +547,7 @@ def fit_curve(
     fix: Mapping[str, float] | None = None,
     t_end: float | None = None,
     start: Mapping[str, float] | None = None,
+    check_curvature: bool = True,
 ) -> FitResult:
     """Fit ``model`` to the retract segment of ``curve`` (calibrated, in m).
 
@@ -381,6 +569,10 @@ def fit_curve(
         Last time fitted [s after t0]; default: the return of the amplitude (module doc).
     start : mapping, optional
         Starting values [SI] overriding the automatic ones.
+    check_curvature : bool
+        Check the curvature matrix (:func:`curvature_check`: ``curvature`` and
+        ``warnings`` of the result; a few more model evaluations); off for the fits of a
+        profile scan.
 
     Raises
     ------
@@ -456,6 +648,11 @@ def fit_curve(
         sh = res.params["onset_shift"]
         t0_fit = prep.t0 + sh.value * prep.dt
         t0_se = sh.stderr * prep.dt if sh.stderr is not None else None
+    varied = list(res.var_names) if res.var_names else []
+    curvature: dict[str, Any] = {}
+    warnings: tuple[str, ...] = ()
+    if check_curvature:
+        curvature, warnings = curvature_check(residual, res.params, res.covar, res.redchi, varied)
     return FitResult(
         model=model,
         parameters=out,
@@ -474,6 +671,8 @@ def fit_curve(
         message=str(res.message),
         report=lmfit.fit_report(res),
         curve=f"{curve.metadata.source}#{curve.label}",
+        curvature=curvature,
+        warnings=warnings,
     )
 
 
@@ -496,7 +695,8 @@ def fit_row(curve: Curve, model: str = "a11", **options: Any) -> dict[str, Any]:
 
 def result_row(base: Mapping[str, Any], r: FitResult) -> dict[str, Any]:
     """The row of a successful fit: ``base`` (file, curve, model), ``status = "ok"``, A_f,
-    v_p, t0, the point count, the reduced χ², and each parameter's value and stderr
+    v_p, t0, the point count, the reduced χ², the fit's warnings (``fit_warning``, joined
+    by " | "; empty when none) and each parameter's value and stderr
     (``NAME``, ``NAME_stderr``) — what :func:`fit_row` returns and a batch's rows extend."""
     row = {
         **base,
@@ -507,6 +707,7 @@ def result_row(base: Mapping[str, Any], r: FitResult) -> dict[str, Any]:
         "t0": r.t0,
         "n_points": r.n_points,
         "reduced_chi2": r.reduced_chi2,
+        "fit_warning": " | ".join(r.warnings),
     }
     for n, d in r.parameters.items():
         row[n] = d["value"]

@@ -9,9 +9,15 @@ non-identifiable parameters).
 
 Each side of the optimum is scanned outward (steps of 0.5, 1, 2, 3, 5, 8, … standard errors)
 until Δχ²_p exceeds :data:`DELTA_CHI2_95` (that side is *bounded*) or the prior/registry bound
-is reached (that side is *not bounded by the curve*).  With a posterior, a side also counts
-as bounded only if the posterior's 95 % interval stays clear of the prior bound there
-(by :data:`PRIOR_EDGE` of the prior's width).  The verdict per parameter:
+is reached (that side is *not bounded by the curve*, its limit *at bound*: the interval is
+open there, the limit reported is the last value scanned, just inside the bound).  The scan
+also stops at the range the model itself is defined on (:func:`model_domain`: J0·F_ext ≤
+10 µm, τN ≤ 10⁶ s for the growth models, the ranges of :class:`~tapgrowth.params.Polymer`),
+and where a fit at a profiled value fails because the model is not defined there (an
+other parameter pushed out of its range): that side ends at the last value fitted, at bound.
+With a posterior, a side also counts as bounded only if the posterior's 95 % interval stays
+clear of the prior bound there (by :data:`PRIOR_EDGE` of the prior's width).
+The verdict per parameter:
 
 * ``determined``: bounded on both sides,
 * ``bounded below`` / ``bounded above``: on one side only (e.g. a lower limit of τN),
@@ -28,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from tapgrowth.analysis.fitting import FitResult, fit_curve
-from tapgrowth.errors import ParameterError
+from tapgrowth.errors import ParameterError, TapgrowthError
 from tapgrowth.io.curves import Curve
 
 __all__ = [
@@ -36,6 +42,7 @@ __all__ = [
     "PRIOR_EDGE",
     "Profile",
     "identifiability",
+    "model_domain",
     "profile_likelihood",
 ]
 
@@ -66,6 +73,14 @@ class Profile:
     lower, upper : float
         The 95 % profile interval's ends [unit] (interpolated; the scanned bound when not
         bounded on that side).
+    lower_at_bound, upper_at_bound : bool
+        Whether that end is where the scan met a bound (the parameter's, the prior's or the
+        model's domain) rather than a crossing of Δχ² = 3.84: the interval is open there
+        (``not bounded_below`` / ``not bounded_above``).
+    lower_note, upper_note : str
+        Which bound ended the scan there ("" at a crossing): ``the bound`` (the parameter's
+        or prior's), ``the model's domain (...)`` (the model undefined beyond, with why),
+        or ``not reached within the scan`` (the steps ran out: the bound is reported).
     """
 
     name: str
@@ -77,6 +92,33 @@ class Profile:
     bounded_above: bool
     lower: float
     upper: float
+    lower_at_bound: bool = False
+    upper_at_bound: bool = False
+    lower_note: str = ""
+    upper_note: str = ""
+
+
+def model_domain(model: str, name: str) -> tuple[float, float]:
+    """The SI values of parameter ``name`` that the function of ``model`` accepts: for a
+    model run through the growth models (``growth_model`` set: kv, map, kv-spectrum), the
+    range of the core's field of that name (:class:`~tapgrowth.params.Polymer`,
+    :class:`~tapgrowth.params.Tip`), whose check raises outside it; (−inf, inf) otherwise."""
+    import dataclasses
+
+    from tapgrowth.analysis.fit_models import fit_model
+    from tapgrowth.params import Polymer, Tip
+
+    if fit_model(model).growth_model is None:
+        return -math.inf, math.inf
+    for cls in (Polymer, Tip):
+        for f in dataclasses.fields(cls):
+            if f.name == name and "range" in f.metadata:
+                low, high = f.metadata["range"]
+                return (
+                    -math.inf if low is None else float(low),
+                    math.inf if high is None else float(high),
+                )
+    return -math.inf, math.inf
 
 
 def _chi2(fit: FitResult) -> float:
@@ -117,6 +159,8 @@ def profile_likelihood(
         raise ParameterError(f"profile of {name!r}: it is held fixed")
     ctx = FitContext(fit.free_amplitude, fit.piezo_velocity, float(max(fit.time[-1], 1e-300)))
     lo, hi = bounds if bounds is not None else par.bounds(ctx)
+    d_lo, d_hi = model_domain(fit.model, name)
+    lo, hi = max(lo, d_lo), min(hi, d_hi)
     best = fit.value(name)
     se = fit.stderr(name)
     if not (math.isfinite(se) and se > 0):
@@ -129,21 +173,33 @@ def profile_likelihood(
         "piezo_velocity": fit.piezo_velocity,
         "t0": fit.t0,
         "t_end": t_end,
+        "check_curvature": False,
     }
     xs, ds = [best], [0.0]
-    ends: dict[int, tuple[bool, float]] = {}
+    ends: dict[int, tuple[bool, float, str]] = {}
     for sign in (-1, 1):
         start = dict(others)
         prev_x, prev_d = best, 0.0
         bounded, end = False, (lo if sign < 0 else hi)
+        note = "not reached within the scan: the bound reported"
         for k in _STEPS:
             x = best + sign * k * se
             at_bound = (x <= lo) if sign < 0 else (x >= hi)
             if at_bound:
                 x = lo + 1e-9 * (hi - lo) if sign < 0 else hi - 1e-9 * (hi - lo)
                 if not math.isfinite(x):
+                    note = "no finite bound"
                     break
-            f = fit_curve(curve, fit.model, fix={**fix, name: x}, start=start, **opts)
+                if (x - prev_x) * sign <= 0:  # the last value scanned was already there
+                    end, note = prev_x, "the bound"
+                    break
+            try:
+                f = fit_curve(curve, fit.model, fix={**fix, name: x}, start=start, **opts)
+            except TapgrowthError as exc:
+                # the model is not defined at x with the others refitted (one of them pushed
+                # out of its range): the side ends at the last value fitted
+                end, note = prev_x, f"the model's domain ({exc})"
+                break
             d = max(_chi2(f) - chi_min, 0.0)
             xs.append(x)
             ds.append(d)
@@ -153,9 +209,9 @@ def profile_likelihood(
                 break
             prev_x, prev_d = x, d
             if at_bound:
-                end = x
+                end, note = x, "the bound"
                 break
-        ends[sign] = (bounded, end)
+        ends[sign] = (bounded, end, "" if bounded else note)
     order = np.argsort(xs)
     return Profile(
         name=name,
@@ -167,6 +223,10 @@ def profile_likelihood(
         bounded_above=ends[1][0],
         lower=float(ends[-1][1]),
         upper=float(ends[1][1]),
+        lower_at_bound=not ends[-1][0],
+        upper_at_bound=not ends[1][0],
+        lower_note=ends[-1][2],
+        upper_note=ends[1][2],
     )
 
 
@@ -188,9 +248,10 @@ def identifiability(
     fix: Mapping[str, float] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """``{name: {"verdict", "profile_lower", "profile_upper", "bounded_below",
-    "bounded_above", "unit"}}`` of each free parameter of ``fit`` (module doc); with a
-    :class:`~tapgrowth.analysis.inference.Posterior`, its prior bounds the scan and its 95 %
-    interval must stay off the prior's bounds.  ``"profile"`` holds the :class:`Profile`."""
+    "bounded_above", "lower_at_bound", "upper_at_bound", "unit"}}`` of each free parameter
+    of ``fit`` (module doc); with a :class:`~tapgrowth.analysis.inference.Posterior`, its
+    prior bounds the scan and its 95 % interval must stay off the prior's bounds.
+    ``"profile"`` holds the :class:`Profile`."""
     fix = dict(fix or {})
     out: dict[str, dict[str, Any]] = {}
     names = [n for n, v in fit.parameters.items() if v["vary"] and n not in fix]
@@ -213,6 +274,10 @@ def identifiability(
             "bounded_above": above,
             "profile_lower": prof.lower,
             "profile_upper": prof.upper,
+            "lower_at_bound": prof.lower_at_bound,
+            "upper_at_bound": prof.upper_at_bound,
+            "lower_note": prof.lower_note,
+            "upper_note": prof.upper_note,
             "unit": prof.unit,
             "profile": prof,
         }

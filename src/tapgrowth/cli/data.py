@@ -663,6 +663,8 @@ def fit(
                 click.echo(
                     head + f"{pars}; reduced chi2 = {r['reduced_chi2']:.3g}, {r['n_points']} pts"
                 )
+                if r.get("fit_warning"):
+                    click.echo(f"  WARNING: {r['fit_warning']}")
             if profile:
                 click.echo(
                     "  identifiability: "
@@ -685,6 +687,12 @@ def fit(
             f"{model} {what} of {len(rows)} curves: {len(ok)} ok, {n_failed} failed; "
             f"medians: {med} (SI; --json or --out for every row)"
         )
+        n_warn = sum(1 for r in ok if r.get("fit_warning"))
+        if mcmc is None and n_warn:
+            click.echo(
+                f"WARNING: {n_warn} of {len(ok)} fits with unreliable standard errors (column "
+                "fit_warning): a ridge of χ²; use --profile, or --fix a parameter"
+            )
         if mcmc is not None:
             n_conv = sum(1 for r in ok if r["converged"])
             if n_conv < len(ok):
@@ -720,13 +728,22 @@ def _name_width(names: Any) -> int:
 
 
 def _echo_identifiability(ident: dict[str, dict[str, Any]]) -> None:
+    """The profile intervals; an end where the scan met a bound is open: ``(1e-18 at
+    bound, 3.2e-08]``."""
     click.echo("  identifiability (profile likelihood, 95 %):")
     w = _name_width(ident)
     for n, d in ident.items():
+        lo_open, hi_open = d.get("lower_at_bound", False), d.get("upper_at_bound", False)
+        lo = f"{d['profile_lower']:.5g}" + (" at bound" if lo_open else "")
+        hi = f"{d['profile_upper']:.5g}" + (" at bound" if hi_open else "")
         click.echo(
-            f"    {n:{w}s} {d['verdict']:15s} [{d['profile_lower']:.5g}, "
-            f"{d['profile_upper']:.5g}] {d['unit']}"
+            f"    {n:{w}s} {d['verdict']:15s} {'(' if lo_open else '['}{lo}, {hi}"
+            f"{')' if hi_open else ']'} {d['unit']}"
         )
+        for side in ("lower", "upper"):
+            note = str(d.get(f"{side}_note", ""))
+            if note.startswith("the model's domain"):
+                click.echo(f"    {'':{w}s} {side} end at {note}")
 
 
 def _fit_one(
@@ -779,6 +796,8 @@ def _fit_one(
             f"({' '.join(res.message.split()) or 'no reason given'}): the values may not be the "
             "optimum; --method mcmc explores the likelihood, --t0 or --fix may help"
         )
+    for warning in res.warnings:
+        click.echo(f"WARNING: {warning}")
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json))
     if ident is not None:
