@@ -501,14 +501,19 @@ def _nonlinear_z(which: str) -> ModelFunction:
         from tapgrowth.params import GrowthParameters
 
         span = float(max(np.max(t), 0.0))
-        params = GrowthParameters().replace(
-            free_amplitude=ctx.free_amplitude,
-            piezo_velocity=ctx.piezo_velocity,
-            j0_fext=values["j0_fext"],
-            relaxation_time=values["relaxation_time"],
-            cutoff_distance=values["cutoff_distance"],
-            duration=max(span, 2.0 * GrowthParameters().cantilever.period),
-        )
+        try:
+            params = GrowthParameters().replace(
+                free_amplitude=ctx.free_amplitude,
+                piezo_velocity=ctx.piezo_velocity,
+                j0_fext=values["j0_fext"],
+                relaxation_time=values["relaxation_time"],
+                cutoff_distance=values["cutoff_distance"],
+                duration=max(span, 2.0 * GrowthParameters().cantilever.period),
+            )
+        except ParameterError:
+            # outside the core's ranges (J0·F_ext > 10 µm): no model there — NaN, which the
+            # least-squares residual turns into a rejected step (as the spectrum models do)
+            return np.full(np.shape(t), np.nan)
         opts: dict[str, Any] = {"on_collapse": "saturate"}
         if which == "map":
             opts["reading"] = "elapsed"
@@ -516,7 +521,10 @@ def _nonlinear_z(which: str) -> ModelFunction:
         h = np.interp(t, r.time, r.height)
         return np.asarray(h - values["alpha"] * ctx.piezo_velocity * t, dtype=np.float64)
 
-    z.__doc__ = "z = h − α v_p t with h of the core's " + which + " model [m]."
+    z.__doc__ = (
+        "z = h − α v_p t with h of the core's " + which + " model [m]; NaN outside the core's "
+        "parameter ranges."
+    )
     return z
 
 

@@ -429,7 +429,10 @@ def curvature_check(
                 "(--fix) or see --profile",
             ),
         )
-    cov = np.asarray(covar, dtype=np.float64) / (redchi if redchi > 0 else 1.0)
+    if not (math.isfinite(redchi) and redchi > 0):
+        # a fit through every point (χ² = 0): lmfit's covariance, scaled by χ²/ν, is zero
+        return {"condition_number": None, "max_correlation": None, "ridge": []}, ()
+    cov = np.asarray(covar, dtype=np.float64) / redchi
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     with np.errstate(divide="ignore", invalid="ignore"):
         corr = cov / np.outer(sd, sd)
@@ -643,6 +646,12 @@ def fit_curve(
     values = {n: out[n]["value"] for n in names}
     t_model = times(res.params)
     z_fit = fm.z(t_model, values, ctx)
+    if fm.growth_model is not None and not np.all(np.isfinite(z_fit)):
+        raise DataError(
+            f"{curve.metadata.source} curve {curve.label}: the {model} fit ended outside the "
+            f"model's parameter ranges ({', '.join(f'{n} = {v:.4g}' for n, v in values.items())})"
+            "; give --fix or other starting values"
+        )
     t0_fit, t0_se = prep.t0, None
     if prep.shift_free:
         sh = res.params["onset_shift"]

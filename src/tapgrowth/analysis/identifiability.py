@@ -81,6 +81,10 @@ class Profile:
         Which bound ended the scan there ("" at a crossing): ``the bound`` (the parameter's
         or prior's), ``the model's domain (...)`` (the model undefined beyond, with why),
         or ``not reached within the scan`` (the steps ran out: the bound is reported).
+    below_fit : float
+        The lowest χ²_p − χ²_min met on the scan [1] (0 when none is below the fit's; Δχ²_p
+        is reported clipped at 0): negative means the least-squares fit is not at the
+        minimum of χ² (it stopped on a ridge), at ``below_fit_at`` [unit].
     """
 
     name: str
@@ -96,6 +100,8 @@ class Profile:
     upper_at_bound: bool = False
     lower_note: str = ""
     upper_note: str = ""
+    below_fit: float = 0.0
+    below_fit_at: float = math.nan
 
 
 def model_domain(model: str, name: str) -> tuple[float, float]:
@@ -176,6 +182,7 @@ def profile_likelihood(
         "check_curvature": False,
     }
     xs, ds = [best], [0.0]
+    below = (0.0, math.nan)
     ends: dict[int, tuple[bool, float, str]] = {}
     for sign in (-1, 1):
         start = dict(others)
@@ -200,7 +207,10 @@ def profile_likelihood(
                 # out of its range): the side ends at the last value fitted
                 end, note = prev_x, f"the model's domain ({exc})"
                 break
-            d = max(_chi2(f) - chi_min, 0.0)
+            raw = _chi2(f) - chi_min
+            if raw < below[0]:
+                below = (raw, x)
+            d = max(raw, 0.0)
             xs.append(x)
             ds.append(d)
             start = {n: f.value(n) for n in fm.names if n != name}
@@ -227,6 +237,8 @@ def profile_likelihood(
         upper_at_bound=not ends[1][0],
         lower_note=ends[-1][2],
         upper_note=ends[1][2],
+        below_fit=below[0],
+        below_fit_at=below[1],
     )
 
 
@@ -278,6 +290,7 @@ def identifiability(
             "upper_at_bound": prof.upper_at_bound,
             "lower_note": prof.lower_note,
             "upper_note": prof.upper_note,
+            "chi2_below_fit": prof.below_fit,
             "unit": prof.unit,
             "profile": prof,
         }

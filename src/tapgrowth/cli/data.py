@@ -744,6 +744,14 @@ def _echo_identifiability(ident: dict[str, dict[str, Any]]) -> None:
             note = str(d.get(f"{side}_note", ""))
             if note.startswith("the model's domain"):
                 click.echo(f"    {'':{w}s} {side} end at {note}")
+    low = {n: d["chi2_below_fit"] for n, d in ident.items() if d.get("chi2_below_fit", 0) < -0.1}
+    if low:
+        click.echo(
+            "WARNING: the profile found χ² below the least-squares fit's (by "
+            + ", ".join(f"{-v:.3g} along {n}" for n, v in low.items())
+            + "): the fit stopped on a ridge, not at the minimum; its values and the "
+            "intervals above are relative to that point (--fix a parameter of the ridge)"
+        )
 
 
 def _fit_one(
