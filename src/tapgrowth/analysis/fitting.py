@@ -373,8 +373,10 @@ _DELTA_CHI2_95 = 3.841458820694124
 #: a factor RIDGE_FACTOR² of the 3.84 a quadratic χ² gives there: χ² grows as the square of
 #: the distance, so a factor RIDGE_FACTOR² in Δχ² is a factor RIDGE_FACTOR in where Δχ²
 #: reaches 3.84 — below 3.84/4 = 0.96 the quadratic 95 % limit still lies inside the actual
-#: 68 % region (the error understated more than twice: a flat ridge); above 4·3.84 the straight
-#: path of the covariance has left a curved valley (a banana, whose profile bends away)
+#: 68 % region (the error understated more than twice: a flat ridge).  Above 4·3.84 the straight
+#: path may have left a curved valley (a banana): the profile itself is then evaluated there;
+#: a profile still above 4·3.84 means an error overstated (conservative) — recorded in
+#: ``delta_chi2_95``, not warned (the discrete onset shift does it on clean a11 curves)
 RIDGE_FACTOR = 2.0
 #: the correlation matrix is numerically singular above this condition number: lmfit's
 #: leastsq differentiates by forward differences of step √ε (ε the double precision), so the
@@ -404,9 +406,11 @@ def curvature_check(
     θ̂ + k C e_j/σ_j, where Δχ² = k² (Bates & Watts, *Nonlinear Regression Analysis and Its
     Applications*, Wiley 1988, §6.1; Press et al., *Numerical Recipes*, 3rd ed., §15.6).  The
     check evaluates χ² at the two ends of that path at k = ±1.96 (the quadratic 95 %
-    interval, Δχ² = 3.84) and flags parameter j when the actual Δχ² is off by more than a
-    factor :data:`RIDGE_FACTOR`² either way, or an end lies beyond a parameter's bound or
-    where the model is undefined (the interval crosses the bound); it also flags a
+    interval, Δχ² = 3.84) and flags parameter j when the actual Δχ² is below 3.84 by more
+    than a factor :data:`RIDGE_FACTOR`² (its error understated more than twice: a ridge),
+    or an end lies beyond a parameter's bound or where the model is undefined (the interval
+    crosses the bound); above 3.84·RIDGE_FACTOR² on the straight path the profile itself is
+    evaluated there (the others refitted) and decides.  It also flags a
     correlation matrix whose condition number exceeds :data:`CONDITION_LIMIT`, and a
     covariance that could not be estimated.  Two residual evaluations per free parameter.
     """
@@ -498,7 +502,7 @@ def curvature_check(
         delta[labels[k]] = ends
         if crossed:
             bounds_crossed[labels[k]] = sorted(set(crossed))
-        if crossed or any(d is not None and not lo_ok <= d <= hi_ok for d in ends):
+        if crossed or any(d is not None and d < lo_ok for d in ends):
             ridge.append(labels[k])
     warnings: list[str] = []
     corr_text = f"largest correlation {pair[0]}–{pair[1]} {max_corr:.6g}, " if n > 1 else ""
