@@ -149,6 +149,11 @@ class RelaxationSpectrum:
         )
         if not a and self.equilibrium_modulus == 0.0:
             raise ParameterError("relaxation spectrum: no element and G_e = 0 (no material)")
+        if self.equilibrium_modulus == 0.0 and not any(a):
+            raise ParameterError(
+                "relaxation spectrum: every G_i is 0 and G_e = 0 (no material); give a "
+                "non-zero modulus"
+            )
 
     @classmethod
     def standard_linear_solid(
@@ -261,6 +266,11 @@ class CreepSpectrum:
         object.__setattr__(self, "fluidity", _scalar("fluidity", self.fluidity))
         if not a and self.glassy_compliance == 0.0 and self.fluidity == 0.0:
             raise ParameterError("creep spectrum: no element, J_g = 0 and φ = 0 (rigid)")
+        if self.glassy_compliance == 0.0 and self.fluidity == 0.0 and not any(a):
+            raise ParameterError(
+                "creep spectrum: every J_i is 0, J_g = 0 and φ = 0 (rigid); give a non-zero "
+                "compliance"
+            )
 
     @classmethod
     def kelvin_voigt(cls, compliance: float, relaxation_time: float) -> CreepSpectrum:
@@ -394,6 +404,10 @@ class CreepSpectrum:
         return RelaxationSpectrum(tuple(g), tuple(tau), ge)
 
 
+# the largest log10 a_T shift_factor returns (10^308 is below the largest float, 1.8e308)
+_LOG10_MAX = 308
+
+
 @dataclass(frozen=True)
 class WLF:
     """Williams-Landel-Ferry shift: log10 a_T = −C_1 (T − T_ref)/(C_2 + T − T_ref)
@@ -443,8 +457,17 @@ class WLF:
         return -self.c1 * dt / (self.c2 + dt)
 
     def shift_factor(self, temperature: float) -> float:
-        """a_T = τ(T)/τ(T_ref) at ``temperature`` [K]."""
-        return float(10.0 ** self.log10_shift(temperature))
+        """a_T = τ(T)/τ(T_ref) at ``temperature`` [K]; DomainError where a_T exceeds the
+        floating-point range (log10 a_T > 308, just above T_ref − C_2), naming the lowest
+        temperature it allows: log10 a_T = L at T − T_ref = −L C_2/(C_1 + L)."""
+        log10 = self.log10_shift(temperature)
+        if log10 > _LOG10_MAX:
+            lowest = self.reference_temperature - _LOG10_MAX * self.c2 / (self.c1 + _LOG10_MAX)
+            raise DomainError(
+                f"WLF shift at T = {temperature!r} K: a_T = 10^{log10:.0f} is beyond the "
+                f"floating-point range; allowed T >= {lowest:.9g} K (a_T = 10^{_LOG10_MAX})"
+            )
+        return float(10.0**log10)
 
 
 def _two_columns(name: str, what: str) -> NDArray[np.float64]:
@@ -497,10 +520,21 @@ def load_spectrum(
 ) -> CreepSpectrum | None:
     """The creep spectrum of a relaxation file (``prony``: τ_i, G_i, with G_e; converted
     exactly, :meth:`RelaxationSpectrum.to_creep`) or of a creep file (``creep``: λ_i, J_i,
-    with J_g); None when neither is given, ParameterError when both are (the options of
-    ``tapgrowth simulate`` and of the sweeps)."""
+    with J_g); None when neither is given, ParameterError when both are, or when G_e or J_g
+    is given (non-zero) without its file, which would ignore it (the options of
+    ``tapgrowth simulate``, ``tapgrowth fit`` and of the sweeps)."""
     if prony is not None and creep is not None:
         raise ParameterError("give a relaxation spectrum (--prony) or a creep spectrum, not both")
+    if prony is None and equilibrium_modulus != 0.0:
+        raise ParameterError(
+            f"equilibrium_modulus = {equilibrium_modulus!r} Pa: G_e of a relaxation spectrum, "
+            "only with --prony"
+        )
+    if creep is None and glassy_compliance != 0.0:
+        raise ParameterError(
+            f"glassy_compliance = {glassy_compliance!r} 1/Pa: J_g of a creep spectrum, only with "
+            "--creep-spectrum"
+        )
     if prony is not None:
         return read_prony_file(prony, equilibrium_modulus).to_creep()
     if creep is not None:

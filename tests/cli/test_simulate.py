@@ -123,3 +123,32 @@ def test_out_is_a_file(tmp_path):
     )
     assert proc.returncode == 2 and "not a directory" in proc.stderr
     assert f.read_text() == "x"
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--prony", "{zeros}"], "every G_i is 0"),
+        (["--creep-spectrum", "{zeros}"], "every J_i is 0"),
+        (
+            ["--prony", "{pib}", "--equilibrium-modulus", "1MPa", "--wlf", "17.44,51.6,200",
+             "--temperature", "148.41K"],
+            "WLF shift",
+        ),
+    ],
+)  # fmt: skip
+def test_internal_errors_of_valid_looking_spectra_are_exit_2(args, needle, tmp_path):
+    """An all-zero spectrum (was a ZeroDivisionError) and a WLF temperature just above
+    T_ref − C2 (was an OverflowError): exit 2, one line, no traceback, nothing written."""
+    from pathlib import Path
+
+    zeros = tmp_path / "zeros.txt"
+    zeros.write_text("1e-3 0\n1e-2 0\n")
+    pib = Path(__file__).parents[1] / "data" / "prony" / "PIB.txt"
+    args = [a.format(zeros=zeros, pib=pib) for a in args]
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["simulate", *args, "--out", str(out)])
+    assert r.exit_code == 2, r.output
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.output
+    assert not out.exists()

@@ -31,6 +31,7 @@ KEYS = {
     "mean_deflection_m",
     "min_gap_m",
     "max_force_N",
+    "peak_repulsive_force_N",
     "dissipated_energy_J",
     "height_m",
     "max_indentation_m",

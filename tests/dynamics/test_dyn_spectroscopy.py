@@ -83,3 +83,94 @@ def test_package_doctest_and_docs_example_run() -> None:
     block = re.search(r"```python\n(.*?)```", text, re.S)
     assert block is not None
     exec(compile(block.group(1).replace("print(", "len("), "dynamics.md", "exec"), {})
+
+
+# ---------------------------------------------------------------- one point (issue 18)
+
+
+def test_equal_ends_give_one_point() -> None:
+    for retrace in (True, False):
+        zc, d = distance_points(5e-9, 5e-9, 1e-9, retrace=retrace)
+        assert zc.tolist() == [5e-9] and d.tolist() == ["approach"]
+
+
+def _fast(**kw: object) -> TappingSystem:
+    return TappingSystem.from_flat(steps_per_period=64, periods_per_point=40, **kw)
+
+
+@pytest.mark.parametrize("kind", ["rigid", "kelvin-voigt"])
+def test_a_single_point_is_that_point_of_a_longer_curve(kind: str) -> None:
+    """From rest, every point of a curve is computed on its own: the single point at zc is the
+    curve's point at zc to the bit; carried, the single point at zc_start is the first point
+    of any curve starting there (the same starting state, the free oscillation)."""
+    s = _fast(kind=kind)
+    curve = approach_retract(s, 11e-9, 7e-9, 1e-9, retrace=False, from_rest=True)
+    for k in (0, 2, 4):
+        one = approach_retract(s, curve.zc[k], curve.zc[k], 1e-9, from_rest=True)
+        assert one.zc.size == 1
+        for name in ("amplitude", "phase_deg", "max_force", "dissipated_energy", "height"):
+            assert getattr(one, name)[0] == getattr(curve, name)[k], name
+    carried = approach_retract(s, 9e-9, 6e-9, 1e-9)
+    first = approach_retract(s, 9e-9, 9e-9, 0.5e-9)
+    assert first.amplitude[0] == carried.amplitude[0]
+    assert first.phase_deg[0] == carried.phase_deg[0]
+
+
+def test_a_single_far_point_is_the_free_oscillation() -> None:
+    """The independent check: far from the surface the lever oscillates at A_f with the free
+    phase (90° at resonance)."""
+    s = _fast()
+    r = approach_retract(s, 200e-9, 200e-9, 1e-9)
+    assert r.amplitude[0] == pytest.approx(s.free_amplitude, rel=1e-3)
+    assert r.phase_deg[0] == pytest.approx(s.free_phase_deg, abs=0.05)
+
+
+def test_cli_single_point(tmp_path: object) -> None:
+    import json
+
+    from click.testing import CliRunner
+
+    from tapgrowth.cli import main
+
+    res = CliRunner().invoke(
+        main,
+        ["dynamics", "approach-retract", "--zc-start", "8nm", "--zc-stop", "8nm",
+         "--periods-per-point", "40", "--steps-per-period", "64", "--json"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    pts = json.loads(res.stdout)["points"]
+    want = approach_retract(_fast(), 8e-9, 7e-9, 1e-9).points()[0]
+    assert len(pts) == 1 and pts[0] == pytest.approx(want)
+
+
+# ---------------------------------------------------------------- the repulsive peak
+
+
+def test_peak_repulsive_force_is_the_largest_force_on_the_tip() -> None:
+    """max_force is the signed force of largest magnitude; peak_repulsive_force the largest
+    signed force (the literature's peak force).  Rigid DMT without damping: F(d) falls from
+    d = 0 to its minimum −HR/(6a0²) at a0 and rises towards 0 beyond, so over a cycle the
+    largest force is F at the smallest gap (tapping) and, out of contact, F at the largest gap
+    d_max ≈ zc + mean deflection + A (a harmonic motion); both against tip_sample_force."""
+    from tapgrowth.dynamics import tip_sample_force
+
+    s = _fast(effective_modulus=1e9)
+    r = approach_retract(s, 14e-9, 6e-9, 1e-9, retrace=False)
+    touching = r.contact_fraction > 0
+    assert touching.any() and (~touching).any()
+    f_near = tip_sample_force(r.min_gap, s.contact, s.tip)
+    f_far = tip_sample_force(r.zc + r.mean_deflection + r.amplitude, s.contact, s.tip)
+    rep = f_near > 0  # then F(d_min) > 0 > F(d_max): the largest force, at the same step
+    assert rep.any()
+    np.testing.assert_allclose(r.peak_repulsive_force[rep], f_near[rep], rtol=1e-9)
+    np.testing.assert_allclose(
+        r.peak_repulsive_force[~rep], np.maximum(f_near, f_far)[~rep], rtol=2e-2
+    )
+    assert np.all(r.peak_repulsive_force >= r.max_force)
+    pos = r.max_force > 0
+    np.testing.assert_array_equal(r.peak_repulsive_force[pos], r.max_force[pos])
+    # a light tap: the adhesion outweighs the repulsion, max_force is the negative one
+    light = touching & (r.max_force < 0)
+    assert light.any() and np.all(r.peak_repulsive_force[light] > r.max_force[light])
+    for p, f in zip(r.points(), r.peak_repulsive_force, strict=True):
+        assert p["peak_repulsive_force_N"] == float(f)

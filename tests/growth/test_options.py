@@ -8,11 +8,14 @@ import re
 from pathlib import Path
 
 import click
+import numpy as np
 import pytest
+from click.testing import CliRunner
 
 from tapgrowth import GrowthParameters
+from tapgrowth.cli import main
 from tapgrowth.errors import ParameterError
-from tapgrowth.growth import MODELS, OPTIONS, options_table, simulate
+from tapgrowth.growth import MODELS, OPTIONS, ModelOption, options_table, simulate
 
 ROOT = Path(__file__).parents[2]
 TAKEN = {n for m in MODELS.values() for n in m.options}
@@ -132,3 +135,61 @@ def test_the_literal_type_hints_list_the_registry_choices() -> None:
     }
     for name, hint in hints.items():
         assert typing.get_args(hint) == OPTIONS[name].choices
+
+
+# ------------------------------------------------ every option of every model: in effect or refused
+
+#: a retraction in which the amplitude collapses (A ≤ d_c/2), where on_collapse matters
+COLLAPSING = {"j0_fext": 60e-9}
+
+
+def _alternatives(o: ModelOption) -> list[object]:
+    """Every value of option ``o`` other than its default (an int option: a fixed step)."""
+    if o.kind == "choice":
+        return [c for c in o.choices if c != o.default]
+    if o.kind == "bool":
+        return [not o.default]
+    return [64]
+
+
+def _same(a: object, b: object) -> bool:
+    return all(
+        np.array_equal(getattr(a, k), getattr(b, k)) for k in ("time", "height", "amplitude")
+    )
+
+
+@pytest.mark.parametrize("option", sorted(OPTIONS))
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_every_option_is_in_effect_or_refused(name: str, option: str) -> None:
+    """Walked from the registry: an option the model takes changes its trajectory for each
+    other value (on_collapse over a retraction that collapses; over one that does not, it
+    must not matter); an option it does not take is refused by the API and the CLI, naming
+    it and what the model takes."""
+    o = OPTIONS[option]
+    if option not in MODELS[name].options:
+        with pytest.raises(ParameterError, match=option):
+            simulate(GrowthParameters(), name, **{option: o.default})
+        value = _alternatives(o)[0]
+        flag = "--" + option.replace("_", "-")
+        args = (
+            [flag]
+            if value is True
+            else [f"--no-{flag[2:]}"]
+            if value is False
+            else [flag, str(value)]
+        )
+        r = CliRunner().invoke(main, ["simulate", "--model", name, *args])
+        assert r.exit_code == 2 and flag in r.output and "Traceback" not in r.output, r.output
+        return
+    params = (
+        GrowthParameters.from_flat(**COLLAPSING) if option == "on_collapse" else GrowthParameters()
+    )
+    base = simulate(params, name)
+    if option == "on_collapse":
+        assert base.summary.collapsed
+        assert _same(
+            simulate(GrowthParameters(), name),
+            simulate(GrowthParameters(), name, on_collapse="saturate"),
+        )
+    for value in _alternatives(o):
+        assert not _same(simulate(params, name, **{option: value}), base), (option, value)

@@ -195,3 +195,28 @@ def test_bad_spectra() -> None:
     with pytest.raises(ParameterError, match="glassy"):
         RelaxationSpectrum.standard_linear_solid(2.0, 1.0, 1.0)
     assert math.isinf(CreepSpectrum((), (), 1.0, 1.0).equilibrium_compliance)
+
+
+def test_all_zero_spectra_are_refused_not_divided_by() -> None:
+    """An all-zero Prony series (G_e = 0) or creep series (J_g = φ = 0) is no material: a
+    ParameterError saying so, not a ZeroDivisionError in the conversion (issue 18)."""
+    with pytest.raises(ParameterError, match="every G_i is 0"):
+        RelaxationSpectrum((0.0, 0.0), (1e-3, 1e-2))
+    with pytest.raises(ParameterError, match="every J_i is 0"):
+        CreepSpectrum((0.0, 0.0), (1e-3, 1e-2))
+    # one non-zero modulus is a material, and converts
+    c = RelaxationSpectrum((0.0, 1e6), (1e-3, 1e-2), 1e5).to_creep()
+    assert c.equilibrium_compliance == pytest.approx(1 / 1e5, rel=1e-12)
+
+
+def test_wlf_just_above_the_pole_is_a_domain_error_naming_the_lowest_temperature() -> None:
+    """log10 a_T = −C1 ΔT/(C2 + ΔT) passes 308 (the float range) just above T_ref − C2: a
+    DomainError naming the lowest temperature allowed, where log10 a_T = 308 exactly."""
+    w = WLF.universal(200.0)
+    with pytest.raises(DomainError, match="allowed T >= ") as info:
+        w.shift_factor(200.0 - 51.6 + 1e-3)
+    lowest = float(str(info.value).split("allowed T >= ")[1].split(" K")[0])
+    above = lowest + 1e-4  # K; d log10 a_T/dT is about −118 per K there
+    assert w.log10_shift(above) == pytest.approx(308, abs=0.05)
+    assert w.log10_shift(above) <= 308
+    assert math.isfinite(w.shift_factor(above))

@@ -325,6 +325,25 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
     return out
 
 
+# the options of `fit` that only the posterior sampling reads
+_MCMC_ONLY = {"walkers": "--walkers", "steps": "--steps", "burn": "--burn", "seed": "--seed",
+              "prior_items": "--prior"}  # fmt: skip
+
+
+def _refuse_mcmc_options(ctx: click.Context, method: str) -> None:
+    """Refuse the sampling options given on the command line with a method that does not
+    sample (they would be ignored)."""
+    given = [
+        flag
+        for name, flag in _MCMC_ONLY.items()
+        if ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
+    ]
+    if given:
+        raise ParameterError(
+            f"{', '.join(given)}: only with --method mcmc (--method {method} does not sample)"
+        )
+
+
 def _t0(value: str) -> float | str:
     from tapgrowth.units import UnitError, parse_quantity
 
@@ -588,8 +607,8 @@ def fit(
             "seed": seed,
             "priors": parse_priors(prior_items, model),
         }
-    elif prior_items:
-        raise ParameterError("--prior: only with --method mcmc")
+    else:
+        _refuse_mcmc_options(click.get_current_context(), method)
     if compare_text is not None:
         if prior_items or profile:
             raise ParameterError("--compare: not with --prior or --profile (one model each)")

@@ -36,11 +36,11 @@ length.
 
 Recording: every step of a recorded block accumulates the lock-in sums
 X = (2/n) Σ x cos u, Y = (2/n) Σ x sin u (x = A cos(u − φ) ⇒ X = A cos φ, Y = A sin φ, φ the
-phase lag behind the drive), the mean deflection, the minimum gap, the peak force, the energy
+phase lag behind the drive), the mean deflection, the minimum gap, the peak forces, the energy
 sums −Σ f_ts x' Δu (tip-sample dissipation), Σ f_d cos u x' Δu (drive input),
 Σ x'²/(QΩ) Δu (cantilever damping), the virial and the surface height.  Rectangle sums over a
-whole number of periods of a periodic integrand are spectrally accurate.  The columns of an
-output row are :data:`OUT_COLUMNS`, indexed by the ``COL_*`` constants.
+whole number of periods of a periodic integrand are spectrally accurate.  The peak forces: the
+signed one of largest magnitude and the largest.  Rows: :data:`OUT_COLUMNS`, by ``COL_*``.
 
 Specialised kernels.  The time loop :func:`_run_impl` is inlined into one compiled kernel per
 (scheme, surface, compiled force law) — :data:`SCHEMES` × :data:`SURFACE_KINDS` × the codes of
@@ -73,7 +73,7 @@ import numpy as np
 
 from tapgrowth._jit import numba
 from tapgrowth.dynamics.forces import ForceParams, tip_force
-from tapgrowth.dynamics.params import FORCE_LAWS, LAW_JKR, LAW_RECT, SURFACE_KINDS
+from tapgrowth.dynamics.params import FORCE_LAWS, LAW_JKR, LAW_RECT, SCHEMES, SURFACE_KINDS
 from tapgrowth.errors import ParameterError
 
 __all__ = [
@@ -89,8 +89,8 @@ __all__ = [
     "run_segments",
 ]
 
-SCHEMES: tuple[str, ...] = ("ifrk4", "rk4")
-"""Time-stepping schemes: integrating-factor (Lawson) RK4 and classical RK4."""
+# SCHEMES (integrating-factor Lawson RK4 and classical RK4) is declared with the other
+# registries in tapgrowth.dynamics.params
 DEFAULT_SCHEME = "ifrk4"
 
 # columns of one output row
@@ -114,13 +114,14 @@ OUT_COLUMNS: tuple[str, ...] = (
     "h_end",  # surface height at the end of the block
     "max_h",
     "min_h",
+    "peak_repulsive_force",  # the largest signed force on the tip (its most repulsive value)
 )
 N_OUT = len(OUT_COLUMNS)
 # the index of each column (tests check them against OUT_COLUMNS)
 (
     COL_ZC, COL_X, COL_Y, COL_MEAN_X, COL_MIN_GAP, COL_PEAK_FORCE, COL_E_TS, COL_VIRIAL,
     COL_MEAN_H, COL_E_DRIVE, COL_E_DAMP, COL_MEAN_FS, COL_MEAN_FS_ATTR, COL_RESIDENCE,
-    COL_CONTACT, COL_U_END, COL_H_END, COL_MAX_H, COL_MIN_H,
+    COL_CONTACT, COL_U_END, COL_H_END, COL_MAX_H, COL_MIN_H, COL_PEAK_REPULSIVE_FORCE,
 ) = range(N_OUT)  # fmt: skip
 
 # surface codes (SURFACE_KINDS)
@@ -552,6 +553,7 @@ def _run_impl(a: KernelArgs, kind: int, law: int, ifrk4: bool) -> int:
     n_res = n_con = 0
     min_d = 1e300
     peak = 0.0
+    top = -1e300
     max_h = -1e300
     min_h = 1e300
     n_acc = 0
@@ -566,6 +568,7 @@ def _run_impl(a: KernelArgs, kind: int, law: int, ifrk4: bool) -> int:
                 n_res = n_con = 0
                 min_d = 1e300
                 peak = 0.0
+                top = -1e300
                 max_h = -1e300
                 min_h = 1e300
                 n_acc = 0
@@ -674,6 +677,8 @@ def _run_impl(a: KernelArgs, kind: int, law: int, ifrk4: bool) -> int:
                         min_d = d
                     if abs(fts) > abs(peak):
                         peak = fts
+                    if fts > top:
+                        top = fts
                     if h > max_h:
                         max_h = h
                     if h < min_h:
@@ -720,6 +725,7 @@ def _run_impl(a: KernelArgs, kind: int, law: int, ifrk4: bool) -> int:
                 out[row, COL_MEAN_X] = s_x / n
                 out[row, COL_MIN_GAP] = min_d
                 out[row, COL_PEAK_FORCE] = peak
+                out[row, COL_PEAK_REPULSIVE_FORCE] = top
                 out[row, COL_E_TS] = -s_fv * du / cycles
                 out[row, COL_VIRIAL] = s_fx / n
                 out[row, COL_MEAN_H] = s_h / n
@@ -1040,6 +1046,7 @@ def _modes_impl(
     n_res = n_con = 0
     min_d = 1e300
     peak = 0.0
+    top = -1e300
     max_h = -1e300
     min_h = 1e300
     n_acc = 0
@@ -1052,6 +1059,7 @@ def _modes_impl(
                 n_res = n_con = 0
                 min_d = 1e300
                 peak = 0.0
+                top = -1e300
                 max_h = -1e300
                 min_h = 1e300
                 n_acc = 0
@@ -1139,6 +1147,8 @@ def _modes_impl(
                         min_d = d
                     if abs(fts) > abs(peak):
                         peak = fts
+                    if fts > top:
+                        top = fts
                     if h > max_h:
                         max_h = h
                     if h < min_h:
@@ -1162,6 +1172,7 @@ def _modes_impl(
                 out[row, COL_MEAN_X] = s_x / n
                 out[row, COL_MIN_GAP] = min_d
                 out[row, COL_PEAK_FORCE] = peak
+                out[row, COL_PEAK_REPULSIVE_FORCE] = top
                 out[row, COL_E_TS] = -s_fv * du / cycles
                 out[row, COL_VIRIAL] = s_fx / n
                 out[row, COL_MEAN_H] = s_h / n

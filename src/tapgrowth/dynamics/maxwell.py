@@ -61,6 +61,7 @@ from numpy.typing import NDArray
 
 from tapgrowth._jit import numba
 from tapgrowth.dynamics import integrator as ig
+from tapgrowth.dynamics.params import MAX_MODES
 from tapgrowth.physics.forces import vdw_force_prescaled_scalar
 
 __all__ = [
@@ -72,8 +73,6 @@ __all__ = [
     "run_maxwell",
 ]
 
-MAX_MODES = 3
-"""The largest number of flexural eigenmodes of the cantilever."""
 
 COL_INDENT = ig.N_OUT
 """The extra output column of this kernel (rows of ``N_OUT + 1``): the largest indentation
@@ -201,6 +200,7 @@ def _kernel(
         n_con = 0
         min_d = 1e300
         peak = 0.0
+        top = -1e300
         max_h = -1e300
         min_h = 1e300
         depth = 0.0
@@ -212,6 +212,7 @@ def _kernel(
                 n_con = 0
                 min_d = 1e300
                 peak = 0.0
+                top = -1e300
                 max_h = -1e300
                 min_h = 1e300
                 depth = 0.0
@@ -238,6 +239,8 @@ def _kernel(
                         min_d = gap
                     if abs(f0) > abs(peak):
                         peak = f0
+                    if f0 > top:
+                        top = f0
                     if xb > max_h:
                         max_h = xb
                     if xb < min_h:
@@ -319,6 +322,7 @@ def _kernel(
                 out[row, ig.COL_MEAN_X] = s_x / n
                 out[row, ig.COL_MIN_GAP] = min_d
                 out[row, ig.COL_PEAK_FORCE] = peak
+                out[row, ig.COL_PEAK_REPULSIVE_FORCE] = top
                 out[row, ig.COL_E_TS] = s_fv / cycles
                 out[row, ig.COL_VIRIAL] = s_fz / n
                 out[row, ig.COL_MEAN_H] = s_h / n

@@ -33,18 +33,26 @@ if TYPE_CHECKING:
     from tapgrowth.materials import RelaxationSpectrum
 
 __all__ = [
+    "FIELD_READERS",
     "FORCE_LAWS",
+    "KERNELS",
     "LAW_DMT",
     "LAW_JKR",
     "LAW_RECT",
     "MAXWELL",
     "MAX_ARMS",
+    "MAX_MODES",
+    "PROTOCOLS",
     "SAMPLE_FORCES",
+    "SCHEMES",
     "SURFACES",
     "SURFACE_KINDS",
     "ContactModel",
+    "KernelFamily",
     "Numerics",
     "Surface",
+    "check_fields",
+    "check_supported",
 ]
 
 LAW_DMT, LAW_RECT, LAW_JKR = 0, 1, 2
@@ -74,6 +82,179 @@ MAX_ARMS = 1000
 SAMPLE_FORCES: dict[str, int] = {"total": 0, "attractive": 1}
 """What force the surface feels: the whole −F_ts (Newton's third law) or only its attractive
 part (the paper's assumption that only the attraction acts on the polymer)."""
+
+SCHEMES: tuple[str, ...] = ("ifrk4", "rk4")
+"""Time-stepping schemes by name (the choices of ``Numerics.scheme``): integrating-factor
+(Lawson) RK4 and classical RK4 (:mod:`tapgrowth.dynamics.integrator`)."""
+
+MAX_MODES = 3
+"""The largest number of flexural eigenmodes of the cantilever."""
+
+PROTOCOLS: tuple[str, ...] = ("stepwise", "from-rest", "ramp")
+"""The spectroscopy protocols (:mod:`tapgrowth.dynamics.spectroscopy`): the stepwise curve with
+the state carried from point to point, the stepwise curve with every point from rest
+(``from_rest``), the continuous piezo ramp."""
+
+
+@dataclass(frozen=True)
+class KernelFamily:
+    """What one family of compiled kernels integrates: a declaration, read by
+    :func:`check_supported` before anything runs (every other combination is refused, naming
+    the options and what is supported) and walked by tests/dynamics/test_dyn_support.py.
+
+    ``modes`` are the numbers of flexural eigenmodes of the lever it takes; ``note`` says, for
+    the messages, what is special about it."""
+
+    name: str
+    surfaces: tuple[str, ...]
+    laws: tuple[str, ...]
+    modes: tuple[int, ...]
+    schemes: tuple[str, ...]
+    protocols: tuple[str, ...]
+    note: str = ""
+
+    def covers(self, law: str, surface: str, n_modes: int, scheme: str, protocol: str) -> bool:
+        """Whether this family runs that combination."""
+        return (
+            law in self.laws
+            and surface in self.surfaces
+            and n_modes in self.modes
+            and scheme in self.schemes
+            and protocol in self.protocols
+        )
+
+
+KERNELS: tuple[KernelFamily, ...] = (
+    KernelFamily(
+        "point-mass",
+        tuple(SURFACE_KINDS),
+        tuple(FORCE_LAWS),
+        (1,),
+        SCHEMES,
+        PROTOCOLS,
+        "tapgrowth.dynamics.integrator, one kernel per scheme × surface × law",
+    ),
+    KernelFamily(
+        "multi-mode",
+        tuple(SURFACE_KINDS),
+        tuple(FORCE_LAWS),
+        tuple(range(2, MAX_MODES + 1)),
+        ("ifrk4",),
+        PROTOCOLS,
+        "a lever of several eigenmodes is integrated by the Lawson scheme only",
+    ),
+    KernelFamily(
+        "generalized-maxwell",
+        (MAXWELL,),
+        ("vdw-dmt",),
+        tuple(range(1, MAX_MODES + 1)),
+        ("ifrk4",),
+        PROTOCOLS,
+        "the generalized-Maxwell surface carries its own contact law, the DMT one (van der Waals "
+        "out of contact, the adhesion held at its contact value plus the Lee-Radok Hertz "
+        "repulsion of the Prony series, E* = 4G) and its own integrating-factor impulse scheme, "
+        "which 'ifrk4' selects (tapgrowth.dynamics.maxwell)",
+    ),
+)
+"""Every kernel family and what it runs: the one declaration of the supported combinations of
+surface × force law × number of eigenmodes × scheme × protocol."""
+
+
+def _listed(values: tuple[Any, ...]) -> str:
+    return ", ".join(repr(v) for v in values)
+
+
+def check_supported(
+    force_law: str, kind: str, n_modes: int, scheme: str, protocol: str = "stepwise"
+) -> None:
+    """Refuse (:class:`~tapgrowth.errors.ParameterError`) a combination of force law, surface,
+    number of eigenmodes, scheme and protocol that no kernel family of :data:`KERNELS`
+    implements, naming the options at odds and what is supported."""
+    if any(k.covers(force_law, kind, n_modes, scheme, protocol) for k in KERNELS):
+        return
+    on_surface = [k for k in KERNELS if kind in k.surfaces]
+    with_law = [k for k in on_surface if force_law in k.laws]
+    if not with_law:
+        laws = tuple(dict.fromkeys(law for k in on_surface for law in k.laws))
+        where = tuple(dict.fromkeys(s for k in KERNELS if force_law in k.laws for s in k.surfaces))
+        note = "; ".join(k.note for k in on_surface if k.note and set(k.laws) != set(FORCE_LAWS))
+        raise ParameterError(
+            f"force_law = {force_law!r} with kind = {kind!r}: not implemented; over that surface "
+            f"allowed force_law {_listed(laws)}, and {force_law!r} runs over kind {_listed(where)}"
+            + (f" ({note})" if note else "")
+        )
+    with_modes = [k for k in with_law if n_modes in k.modes]
+    if not with_modes:
+        modes = tuple(sorted({m for k in with_law for m in k.modes}))
+        raise ParameterError(
+            f"modes = {n_modes} with kind = {kind!r} and force_law = {force_law!r}: not "
+            f"implemented; allowed {modes[0]} to {modes[-1]} eigenmodes"
+        )
+    with_scheme = [k for k in with_modes if scheme in k.schemes]
+    if not with_scheme:
+        schemes = tuple(dict.fromkeys(s for k in with_modes for s in k.schemes))
+        note = "; ".join(k.note for k in with_modes if k.note)
+        raise ParameterError(
+            f"scheme = {scheme!r} with kind = {kind!r}, force_law = {force_law!r} and "
+            f"{n_modes} eigenmode(s): not implemented; allowed scheme {_listed(schemes)} ({note})"
+        )
+    protocols = tuple(dict.fromkeys(p for k in with_scheme for p in k.protocols))
+    raise ParameterError(
+        f"protocol = {protocol!r} with kind = {kind!r}, force_law = {force_law!r}, scheme = "
+        f"{scheme!r} and {n_modes} eigenmode(s): not implemented; allowed {_listed(protocols)}"
+    )
+
+
+# The fields of the contact model and the surface that not every law or surface reads: for each,
+# the force laws and surfaces that read it.  A value other than the field's default where the
+# law and the surface both ignore it is refused (:func:`check_fields`).  The rigid surface
+# is listed for ``compliance``, ``relaxation_time`` and ``sample_force``, which it does not
+# read either: TappingSystem.from_flat fills the compliance of every point-mass surface from
+# j0_fext and the app passes them with every surface, so refusing them there is left to the
+# redesign of the simulator (issue 19).
+FIELD_READERS: dict[str, tuple[str, ...]] = {
+    "effective_modulus": tuple(SURFACE_KINDS),
+    "work_of_adhesion": ("jkr",),
+    "step_force": ("rectangular",),
+    "compliance": tuple(SURFACE_KINDS),
+    "relaxation_time": tuple(SURFACE_KINDS),
+    "sample_force": tuple(SURFACE_KINDS),
+    "glassy_compliance": ("sls",),
+    "equilibrium_modulus": (MAXWELL,),
+    "min_arm_time": (MAXWELL,),
+    "prony_times": (MAXWELL,),
+    "prony_moduli": (MAXWELL,),
+}
+"""For each field of :class:`ContactModel` and :class:`Surface` that not every law or surface
+reads, the force laws and surfaces that read it (:func:`check_fields`)."""
+
+# the CLI flag where it is not the field's name (the messages name both)
+_FIELD_FLAGS = {"prony_times": "--prony", "prony_moduli": "--prony"}
+
+
+def check_fields(contact: ContactModel, surface: Surface) -> None:
+    """Refuse (:class:`~tapgrowth.errors.ParameterError`) a field of ``contact`` or
+    ``surface`` set away from its default where neither the force law nor the surface reads it
+    (:data:`FIELD_READERS`), naming the field, the law or surface and what reads it."""
+    import dataclasses
+
+    for part in (contact, surface):
+        for f in dataclasses.fields(part):
+            readers = FIELD_READERS.get(f.name)
+            if readers is None or contact.force_law in readers or surface.kind in readers:
+                continue
+            value = getattr(part, f.name)
+            default = f.default if f.default_factory is dataclasses.MISSING else f.default_factory()
+            if value == default:
+                continue
+            flag = _FIELD_FLAGS.get(f.name)
+            name = f"{f.name} (given by {flag})" if flag else f.name
+            shown = f"{len(value)} values" if isinstance(value, tuple) else repr(value)
+            raise ParameterError(
+                f"{name} = {shown}: not read by force_law = {contact.force_law!r} over kind = "
+                f"{surface.kind!r} (read by {_listed(readers)} only); leave it at its default "
+                f"{default!r} or choose a model that reads it"
+            )
 
 
 @dataclass(frozen=True)
@@ -341,7 +522,7 @@ class Numerics:
         integer=True,
     )
 
-    scheme: str = _f("ifrk4", "", "", "time-stepping scheme", choices=("ifrk4", "rk4"))
+    scheme: str = _f("ifrk4", "", "", "time-stepping scheme", choices=SCHEMES)
 
     def __post_init__(self) -> None:
         _validate(self)

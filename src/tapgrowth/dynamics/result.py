@@ -26,7 +26,18 @@ _CHANNELS: dict[str, tuple[str, str]] = {
     "phase_deg": ("deg", "phase lag behind the drive (90° free at resonance)"),
     "mean_deflection": ("m", "mean tip deflection"),
     "min_gap": ("m", "minimum tip-sample gap"),
-    "max_force": ("N", "tip-sample force of largest magnitude, on the tip (+ repulsive)"),
+    "max_force": (
+        "N",
+        "the signed tip-sample force of largest magnitude, on the tip (+ repulsive): the "
+        "adhesion (negative) where it outweighs the repulsion; the literature's peak force is "
+        "peak_repulsive_force",
+    ),
+    "peak_repulsive_force": (
+        "N",
+        "the largest signed tip-sample force on the tip (+ repulsive), max F_ts over the "
+        "demodulated periods: the peak force of the literature (López-Guerra & Solares' "
+        "peakF = max(F)); negative where the force never turns repulsive",
+    ),
     "dissipated_energy": (
         "J",
         "energy dissipated per cycle in the tip-sample interaction, −∮F_ts dz",
@@ -79,6 +90,7 @@ class _Channels:
     attractive_force: NDArray[np.float64]
     residence_fraction: NDArray[np.float64]
     contact_fraction: NDArray[np.float64]
+    peak_repulsive_force: NDArray[np.float64]
     # the generalized-Maxwell surface's indentation (None for the other surfaces, whose
     # indentation a0 − min gap derives from the channels: see ``max_indentation``)
     indentation_onset: NDArray[np.float64] | None = None
@@ -153,6 +165,7 @@ class CurveResult(_Channels):
                     "mean_deflection_m": float(self.mean_deflection[i]),
                     "min_gap_m": float(self.min_gap[i]),
                     "max_force_N": float(self.max_force[i]),
+                    "peak_repulsive_force_N": float(self.peak_repulsive_force[i]),
                     "dissipated_energy_J": float(self.dissipated_energy[i]),
                     "height_m": float(self.height[i]),
                     "max_indentation_m": float(depth[i]),

@@ -29,15 +29,13 @@ def distance_points(
 ) -> tuple[NDArray[np.float64], NDArray[np.str_]]:
     """The zc values [m] from ``zc_start`` to ``zc_stop`` (included when on the grid) in steps of
     ``|zc_step|``, then back to ``zc_start`` when ``retrace``; and each point's direction
-    (``"approach"`` where zc decreases, ``"retract"`` where it increases)."""
+    (``"approach"`` where zc decreases, ``"retract"`` where it increases).  Equal ends give
+    the single point ``zc_start`` (an approach: the tip comes from far away)."""
     for name, v in (("zc_start", zc_start), ("zc_stop", zc_stop), ("zc_step", zc_step)):
         if not np.isfinite(v):
             raise ParameterError(f"{name} = {v!r} m: must be finite")
-    if zc_step == 0 or zc_start == zc_stop:
-        raise ParameterError(
-            f"zc_step = {zc_step!r} m and zc_start = {zc_start!r} m, zc_stop = "
-            f"{zc_stop!r} m: need a non-zero step between distinct ends"
-        )
+    if zc_step == 0:
+        raise ParameterError(f"zc_step = {zc_step!r} m: must be non-zero")
     step = abs(zc_step)
     n = int(np.floor(abs(zc_stop - zc_start) / step * (1 + 1e-12))) + 1
     if n > 1_000_000:
@@ -99,6 +97,7 @@ def run_points(
     scaled state.  ``state`` (scaled, :meth:`TappingSystem.free_state`'s layout) defaults to
     the free oscillation.  ``from_rest``: every point starts from rest over an undeformed
     surface (:meth:`TappingSystem.rest_state`) instead of the state the previous point left."""
+    system.check_run("from-rest" if from_rest else "stepwise")
     zc_arr = np.asarray(zc, dtype=float).ravel()
     zs = zc_arr / system.free_amplitude
     if system.surface.kind == MAXWELL:
@@ -156,6 +155,7 @@ def _channels(system: TappingSystem, raw: NDArray[np.float64]) -> dict[str, Any]
         "attractive_force": raw[:, ig.COL_MEAN_FS_ATTR] * F,
         "residence_fraction": raw[:, ig.COL_RESIDENCE].copy(),
         "contact_fraction": raw[:, ig.COL_CONTACT].copy(),
+        "peak_repulsive_force": raw[:, ig.COL_PEAK_REPULSIVE_FORCE] * F,
     }
 
 
@@ -201,6 +201,7 @@ def ramp(
     surface: over the generalized-Maxwell one the arms start relaxed (an undeformed
     surface) and ``state`` is in :meth:`TappingSystem.free_state`'s layout for it.
     """
+    system.check_run("ramp")
     c = system.cantilever
     w = c.angular_drive
     n_cyc = round(duration / c.period) if np.isfinite(duration) else 0

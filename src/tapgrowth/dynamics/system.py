@@ -13,14 +13,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tapgrowth.dynamics.forces import force_coefficients, force_law_code
-from tapgrowth.dynamics.maxwell import MAX_MODES
 from tapgrowth.dynamics.params import (
+    FIELD_READERS,
+    MAX_MODES,
     MAXWELL,
     SAMPLE_FORCES,
     SURFACE_KINDS,
     ContactModel,
     Numerics,
     Surface,
+    check_fields,
+    check_supported,
 )
 from tapgrowth.errors import ParameterError
 from tapgrowth.params import Cantilever, Polymer, Tip, describe, flat_fields, split_flat
@@ -77,11 +80,11 @@ class TappingSystem:
                 raise ParameterError(
                     f"mode {i} = {m!r}: must be (frequency Hz, stiffness N/m, quality), all > 0"
                 )
-        if modes and self.surface.kind != MAXWELL and self.numerics.scheme != "ifrk4":
-            raise ParameterError(
-                f"scheme = {self.numerics.scheme!r}: {len(modes) + 1} eigenmodes are "
-                "integrated by the Lawson scheme only (allowed: 'ifrk4')"
-            )
+        # the combination a kernel family implements, and no field it would ignore
+        check_supported(
+            self.contact.force_law, self.surface.kind, len(modes) + 1, self.numerics.scheme
+        )
+        check_fields(self.contact, self.surface)
         dt_hat = 2 * math.pi / self.numerics.steps_per_period
         if self.surface.kind == MAXWELL or modes:
             om_max = (
@@ -139,6 +142,13 @@ class TappingSystem:
         surf_kw = parts[Surface]
         if "compliance" in surf_kw and j0_fext is not None:
             raise ParameterError("give compliance or j0_fext, not both")
+        kind = surf_kw.get("kind", _field_default(Surface, "kind"))
+        if j0_fext is not None and kind not in FIELD_READERS["compliance"]:
+            raise ParameterError(
+                f"j0_fext = {j0_fext!r} m: not read by kind = {kind!r} (it sets the compliance "
+                f"of {', '.join(repr(k) for k in FIELD_READERS['compliance'])} only; the "
+                "generalized-Maxwell surface's compliance is its Prony series)"
+            )
         if "compliance" not in surf_kw and surf_kw.get("kind") != MAXWELL:
             product = _field_default(Polymer, "j0_fext") if j0_fext is None else j0_fext
             surf_kw["compliance"] = tip.compliance_from_product(
@@ -227,6 +237,14 @@ class TappingSystem:
             "scheme": self.numerics.scheme,
             **extra,
         }
+
+    def check_run(self, protocol: str) -> None:
+        """Refuse a spectroscopy ``protocol`` (:data:`~tapgrowth.dynamics.params.PROTOCOLS`)
+        that the kernel family of this system does not implement (checked once before a run;
+        the rest of the combination is checked on construction)."""
+        check_supported(
+            self.contact.force_law, self.surface.kind, self.n_modes, self.numerics.scheme, protocol
+        )
 
     @property
     def n_modes(self) -> int:

@@ -25,6 +25,10 @@ from tapgrowth.reproduce.base import Check, FigureResult
 ID = "fig_dynamics"
 TITLE = "Time-domain simulator: approach-retract hysteresis and growth from first principles"
 
+# channels of the curve added after the figure's CSV was fixed: left out of it, so that
+# `tapgrowth reproduce` writes the same bytes (the JSON of `tapgrowth dynamics` carries them)
+_NOT_IN_CSV = ("peak_repulsive_force",)
+
 _CURVES = ((44e-9, 48e-9, 42e-9, 0.1e-9), (2e-9, 6e-9, 0.4e-9, 0.1e-9))
 _GROWTH_AF = (8e-9, 10e-9, 15e-9, 22e-9)
 
@@ -64,7 +68,8 @@ def run(outdir: Path) -> FigureResult:
         widths[af] = _hysteresis_width(r.zc[: n + 1], app, ret, af)
         br = trace_branches(Cantilever(), Tip(), af, n=400)
         drawn.append((af, r, br, lo, hi))
-        df = r.to_dataframe()
+        # the columns of the CSV are the channels it has always had (byte-identical output)
+        df = r.to_dataframe().drop(columns=list(_NOT_IN_CSV))
         data.append(
             write_csv(
                 outdir / f"fig_dynamics_curve_{tag}.csv", {c: df[c].to_numpy() for c in df.columns}
