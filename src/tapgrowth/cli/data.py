@@ -311,17 +311,15 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
         name, sep, value = item.partition("=")
         name = name.strip()
         if not sep or not value.strip():
-            raise click.BadParameter(f"{item!r}: expected NAME=VALUE", param_hint="--fix")
+            raise ParameterError(f"--fix {item!r}: expected NAME=VALUE")
         if name not in units:
-            raise click.BadParameter(
-                f"{name!r}: model {model} has parameters {', '.join(units)}", param_hint="--fix"
-            )
+            raise ParameterError(f"--fix {name!r}: model {model} has parameters {', '.join(units)}")
         try:
             out[name] = parse_quantity(
                 value.strip(), units[name].replace("^", "**"), name=f"--fix {name}"
             )
         except UnitError as exc:
-            raise click.BadParameter(str(exc), param_hint="--fix") from None
+            raise ParameterError(f"--fix: {exc}") from None
     return out
 
 
