@@ -166,9 +166,10 @@ def _model_lists(options: Mapping[str, Any]) -> dict[str, tuple[float, ...]]:
     return out
 
 
-def check_fixed(params: Mapping[str, float]) -> None:
-    """ParameterError if the fixed parameters alone make no valid system."""
-    build_system(params, {})
+def check_fixed(params: Mapping[str, float], options: Mapping[str, Any] | None = None) -> None:
+    """ParameterError if the fixed parameters alone make no valid system with the model
+    ``options`` (the surface and the force law decide which fields are read)."""
+    build_system(params, options or {})
     _distances(params)
 
 

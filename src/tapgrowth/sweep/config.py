@@ -199,7 +199,7 @@ def parse_config(text: str, *, source: str = "<string>") -> SweepConfig:
     if size > MAX_POINTS:
         raise err(f"axes: {size} points, more than {MAX_POINTS}")
     try:
-        adapter.check_fixed(fixed)
+        adapter.check_fixed(fixed, options)
     except ValueError as exc:
         raise err(f"fixed: {exc}") from None
     return SweepConfig(

@@ -59,7 +59,7 @@ class QuantitySpec:
     fill: int = -1
 
 
-def _no_check(_: Mapping[str, Any]) -> None:
+def _no_check(_: Mapping[str, Any], options: Mapping[str, Any] | None = None) -> None:
     return None
 
 
@@ -89,8 +89,9 @@ class ModelAdapter:
         ``check_options(options)`` raises ValueError naming a bad model option; called once
         when a config is read.
     check_fixed : callable
-        ``check_fixed(params)`` raises ValueError if the fixed parameters alone are invalid
-        (a config error, reported before anything runs).
+        ``check_fixed(params, options=None)`` raises ValueError if the fixed parameters alone
+        (with the config's model options, which may decide what reads them) are invalid (a
+        config error, reported before anything runs).
     file_options : tuple of str
         The options whose value is a file name (read by ``run``): a config's hash covers
         each such file's content, not only its name (:class:`tapgrowth.sweep.SweepConfig`).
@@ -102,7 +103,7 @@ class ModelAdapter:
     quantities: Mapping[str, QuantitySpec]
     run: RunFunction
     check_options: Callable[[Mapping[str, Any]], None] = field(default=_no_check)
-    check_fixed: Callable[[Mapping[str, float]], None] = field(default=_no_check)
+    check_fixed: Callable[..., None] = field(default=_no_check)
     file_options: tuple[str, ...] = ()
 
 
@@ -234,7 +235,9 @@ def _check_growth_options(model: str, options: Mapping[str, Any]) -> None:
             raise ConfigError(f"options.{exc}") from None
 
 
-def _check_growth_fixed(params: Mapping[str, float]) -> None:
+def _check_growth_fixed(
+    params: Mapping[str, float], options: Mapping[str, Any] | None = None
+) -> None:
     from tapgrowth.params import GrowthParameters
 
     GrowthParameters.from_flat(**params)
@@ -341,10 +344,12 @@ def _check_dynamics_options(options: Mapping[str, Any]) -> None:
     _dynamics.check_options(options)
 
 
-def _check_dynamics_fixed(params: Mapping[str, float]) -> None:
+def _check_dynamics_fixed(
+    params: Mapping[str, float], options: Mapping[str, Any] | None = None
+) -> None:
     from tapgrowth.sweep import _dynamics
 
-    _dynamics.check_fixed(params)
+    _dynamics.check_fixed(params, options or {})
 
 
 # ---------------------------------------------------------------- registry
