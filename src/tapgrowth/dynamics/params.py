@@ -250,10 +250,11 @@ def check_fields(contact: ContactModel, surface: Surface) -> None:
             flag = _FIELD_FLAGS.get(f.name)
             name = f"{f.name} (given by {flag})" if flag else f.name
             shown = f"{len(value)} values" if isinstance(value, tuple) else repr(value)
+            fix = f"leave out {flag}" if flag else f"leave it at its default {default!r}"
             raise ParameterError(
                 f"{name} = {shown}: not read by force_law = {contact.force_law!r} over kind = "
-                f"{surface.kind!r} (read by {_listed(readers)} only); leave it at its default "
-                f"{default!r} or choose a model that reads it"
+                f"{surface.kind!r} (read by {_listed(readers)} only); {fix} or choose a model "
+                "that reads it"
             )
 
 
