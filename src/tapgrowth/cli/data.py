@@ -432,18 +432,35 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
         name, sep, value = item.partition("=")
         name = name.strip()
         if not sep or not value.strip():
-            raise click.BadParameter(f"{item!r}: expected NAME=VALUE", param_hint="--fix")
+            raise ParameterError(f"--fix {item!r}: expected NAME=VALUE")
         if name not in units:
-            raise click.BadParameter(
-                f"{name!r}: model {model} has parameters {', '.join(units)}", param_hint="--fix"
-            )
+            raise ParameterError(f"--fix {name!r}: model {model} has parameters {', '.join(units)}")
         try:
             out[name] = parse_quantity(
                 value.strip(), units[name].replace("^", "**"), name=f"--fix {name}"
             )
         except UnitError as exc:
-            raise click.BadParameter(str(exc), param_hint="--fix") from None
+            raise ParameterError(f"--fix: {exc}") from None
     return out
+
+
+# the options of `fit` that only the posterior sampling reads
+_MCMC_ONLY = {"walkers": "--walkers", "steps": "--steps", "burn": "--burn", "seed": "--seed",
+              "prior_items": "--prior"}  # fmt: skip
+
+
+def _refuse_mcmc_options(ctx: click.Context, method: str) -> None:
+    """Refuse the sampling options given on the command line with a method that does not
+    sample (they would be ignored)."""
+    given = [
+        flag
+        for name, flag in _MCMC_ONLY.items()
+        if ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
+    ]
+    if given:
+        raise ParameterError(
+            f"{', '.join(given)}: only with --method mcmc (--method {method} does not sample)"
+        )
 
 
 def _t0(value: str | float) -> float | str:
@@ -725,8 +742,8 @@ def fit(
             "seed": seed,
             "priors": parse_priors(prior_items, model),
         }
-    elif prior_items:
-        raise ParameterError("--prior: only with --method mcmc")
+    else:
+        _refuse_mcmc_options(click.get_current_context(), method)
     if compare_text is not None:
         if prior_items or profile:
             raise ParameterError("--compare: not with --prior or --profile (one model each)")
