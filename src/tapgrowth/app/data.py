@@ -20,7 +20,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tapgrowth.app.files import AppConfig, UploadStore, list_data_files, resolve_data_file
+from tapgrowth.app.files import (
+    AppConfig,
+    UploadStore,
+    list_data_files,
+    relative_paths,
+    resolve_data_file,
+)
 from tapgrowth.app.schema import fit_models, fit_parameter_docs, fit_parameters
 from tapgrowth.app.tasks import Cancelled, Task, error_html, error_text, figure_png, html_table
 from tapgrowth.errors import DataError, ParameterError
@@ -376,8 +382,10 @@ class DataPage:
         self.uploads.cleanup()
 
     def error(self, exc: BaseException | str) -> None:
-        """Show a one-line message naming the problem."""
+        """Show a one-line message naming the problem (paths relative to --data-dir, uploads
+        by their name: the server's folders are not the page's business)."""
         text = exc if isinstance(exc, str) else error_text(exc)
+        text = relative_paths(text, self.config.data_dir, self.uploads.directory)
         self.message.object = error_html(f"error: {text}", "data-error")
         self.message.visible = True
 
@@ -431,11 +439,12 @@ class DataPage:
     # ------------------------------------------------------------ opening
 
     def _uploaded(self, event: Any) -> None:
-        if not event.new:
+        if event.new is None:  # b"" is an upload too: an empty file, said so
             return
         try:
             path = self.uploads.save(self.upload.filename or "upload", event.new)
         except DataError as exc:
+            self.clear_file()
             self.error(exc)
             return
         self.open_path(path, Path(path).name)
@@ -457,19 +466,13 @@ class DataPage:
         try:
             sens, inv = self._calibration()
             opened = open_file(path, name, sens, inv)
-        except (DataError, ParameterError) as exc:
-            self.error(exc)
-            return
-        except Exception as exc:  # a reader bug: say so in the page, keep serving
+        except Exception as exc:  # bad file, or a reader bug: say so in the page, keep serving
+            self.clear_file()
             self.error(exc)
             return
         self._clear_error()
+        self.clear_file()
         self.opened = opened
-        self.fit_result = None
-        self.fit_download.disabled = True
-        self.fit_plot.object = None
-        self.fit_table.object = ""
-        self.fit_status.object = ""
         cs = opened.curves
         kind = (
             f"force-volume map {opened.shape[0]} × {opened.shape[1]}"
@@ -487,6 +490,25 @@ class DataPage:
                 self._show_curve(labels[0])
             else:
                 self.curve_select.value = labels[0]
+
+    def clear_file(self) -> None:
+        """Forget the open file: no curve, plot, rate, fit or map of it stays on the page
+        (after a failed open the message stands alone)."""
+        self.opened = None
+        self.curve = None
+        self.fit_result = None
+        self.fit_download.disabled = True
+        self.fit_plot.object = None
+        self.fit_table.object = ""
+        self.fit_status.object = ""
+        self.info.object = _info("Upload a file or pick one under --data-dir.")
+        self.curve_select.options = []
+        self.segments.object = ""
+        self.curve_plot.object = None
+        self.rate.object = ""
+        self.map_box.visible = False
+        self.map_rows = []
+        self.map_pane.object = None
 
     # ------------------------------------------------------------ one curve
 

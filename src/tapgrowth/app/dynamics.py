@@ -1,6 +1,8 @@
 """The Dynamics page: an approach–retract curve of the time-domain simulator
 (:func:`tapgrowth.dynamics.approach_retract`) with amplitude, phase, dissipation and height
-panels.  The curve runs in a thread, with progress and a cancel button.
+panels.  The curve runs in a worker process (:meth:`tapgrowth.app.tasks.Task.run_in_process`:
+the simulator's kernels hold the GIL, a thread would freeze the page), with progress per
+chunk of points and a cancel button that ends the run at once.
 
 The inputs are the fields of the simulator's parameter dataclasses (surface, force law,
 cantilever, tip, numerics): unit, default and choices from their ``param_field`` metadata.
@@ -16,7 +18,15 @@ from tapgrowth.app.schema import ParamSpec, field_spec, param_spec
 from tapgrowth.app.tasks import Cancelled, Task, error_html, error_text, figure_png
 from tapgrowth.errors import ParameterError
 
-__all__ = ["FIELDS", "DynamicsPage", "DynamicsRequest", "build_system", "run_curve"]
+__all__ = [
+    "FIELDS",
+    "DynamicsPage",
+    "DynamicsRequest",
+    "build_system",
+    "curve_job",
+    "run_curve",
+    "warm_up",
+]
 
 #: (group title, flat field names of TappingSystem.from_flat) shown, in page order
 FIELDS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -80,11 +90,43 @@ def run_curve(req: DynamicsRequest, task: Task | None = None) -> Any:
     progress = None
     if task is not None:
         task.report(0, n)
+        done = [0]
 
-        def progress(k: int) -> None:
-            task.report(k, n)
+        def progress(k: int) -> None:  # k: the points of the chunk just computed
+            done[0] += k
+            task.report(done[0], n)
 
     return approach_retract(system, start, stop, req.zc_step, req.retrace, progress=progress)
+
+
+class _Reporter:
+    """The :meth:`Task.report` of a worker process: forwards ``(done, total)`` to the page."""
+
+    def __init__(self, report: Any) -> None:
+        self._report = report
+        self.total = 0
+
+    def report(self, done: int, total: int | None = None) -> None:
+        if total is not None:
+            self.total = int(total)
+        self._report(int(done), self.total)
+
+
+def curve_job(req: DynamicsRequest, report: Any) -> Any:
+    """:func:`run_curve` in a worker process (:meth:`Task.run_in_process`): ``report(done,
+    total)`` after every chunk of points."""
+    return run_curve(req, _Reporter(report))  # type: ignore[arg-type]
+
+
+#: the worker's warm-up: a few points of the default system (loads the kernels from the cache)
+WARM_UP = DynamicsRequest(
+    values={"periods_per_point": 40, "steps_per_period": 64}, zc_step=8e-9, retrace=False
+)
+
+
+def warm_up(req: DynamicsRequest, report: Any) -> None:
+    """Run ``req`` and drop the result (a new worker's first job)."""
+    curve_job(req, report)
 
 
 def figure_curve(result: Any) -> Any:
@@ -169,6 +211,10 @@ class DynamicsPage:
         self.plot = pn.pane.PNG(None, width=800, css_classes=["tg-dyn-plot"])
         self.task: Task | None = None
         self.result: Any = None
+        from tapgrowth.app.tasks import worker_pool
+
+        self.pool = worker_pool((warm_up, (WARM_UP,)))
+        self.pool.start()  # a warm worker is ready before the first run
         self.view = pn.Row(
             pn.Column(
                 self.free_amplitude,
@@ -235,7 +281,7 @@ class DynamicsPage:
         self.progress.visible = True
         self.message.visible = False
         try:
-            result = await task.run(lambda: run_curve(req, task), show)
+            result = await task.run_in_process(curve_job, (req,), show, pool=self.pool)
         except Cancelled:
             self.status.object = _status("cancelled")
             return
@@ -249,6 +295,11 @@ class DynamicsPage:
         self.result = result
         self.status.object = _status(f"{result.zc.size} points")
         self.plot.object = figure_png(figure_curve(result))
+
+    def close(self) -> None:
+        """The session ended: stop its run (the worker process is ended)."""
+        if self.task is not None:
+            self.task.cancel()
 
     def _error(self, exc: BaseException) -> None:
         self.message.object = error_html(f"error: {error_text(exc)}", "dynamics-error")

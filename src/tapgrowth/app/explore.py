@@ -220,6 +220,21 @@ def summary_html(results: Mapping[str, Any]) -> str:
     )
 
 
+def nice_range(lo: float, hi: float, pad: float = 0.05) -> tuple[float, float]:
+    """A plot range holding [lo, hi]: padded by ``pad`` of the span on each side, then
+    widened outwards to multiples of a 1-2-5 step of about a fifth of the span, so that
+    nearby data give the same range."""
+    span = hi - lo
+    if not span > 0:
+        half = max(abs(lo) * pad, 1e-12)
+        return lo - half, hi + half
+    lo, hi = lo - pad * span, hi + pad * span
+    raw = (hi - lo) / 5
+    mag = 10 ** math.floor(math.log10(raw))
+    step = next(k * mag for k in (1, 2, 5, 10) if k * mag >= raw)
+    return math.floor(lo / step) * step, math.ceil(hi / step) * step
+
+
 # ---------------------------------------------------------------- the page
 
 
@@ -361,6 +376,13 @@ class ExplorePage:
 
     def _figures(self) -> list[Any]:
         figure: Any = importlib.import_module("bokeh.plotting").figure
+        Range1d: Any = importlib.import_module("bokeh.models").Range1d
+
+        # The ranges are set by the server with the data (_set_ranges): Bokeh's DataRange1d
+        # would compute them in the browser and send each of the six back to the server,
+        # a round trip per range after every redraw.
+        def ranges() -> dict[str, Any]:
+            return {"x_range": Range1d(0, 1), "y_range": Range1d(0, 1)}
 
         f_amp = figure(
             height=330,
@@ -368,11 +390,24 @@ class ExplorePage:
             x_axis_label="piezo displacement [nm]",
             y_axis_label="amplitude [nm]",
             title="amplitude against piezo displacement",
+            **ranges(),
         )
-        f_h = figure(height=250, width=350, x_axis_label="time [ms]", y_axis_label="height [nm]")
+        f_h = figure(
+            height=250,
+            width=350,
+            x_axis_label="time [ms]",
+            y_axis_label="height [nm]",
+            **ranges(),
+        )
         f_phi = figure(
-            height=250, width=350, x_axis_label="time [ms]", y_axis_label="residence fraction"
+            height=250,
+            width=350,
+            x_axis_label="time [ms]",
+            y_axis_label="residence fraction",
+            **ranges(),
         )
+        #: (figure, x column, y column) of each plot, for _set_ranges
+        self._axes = [(f_amp, "piezo", "amplitude"), (f_h, "t", "height"), (f_phi, "t", "phi")]
         self.renderers: dict[str, list[Any]] = {}
         for m in self.models:
             src, col, c = self.sources[m], self.collapse_src[m], self.colors[m]
@@ -465,11 +500,14 @@ class ExplorePage:
             self.message.object = error_html(f"error: {error_text(exc)}", "explore-error")
             self.message.visible = True
             return
-        self.message.visible = False
-        self.results = results
-        self._draw(results)
-        self.summary.object = summary_html(results)
-        self.command.value = command_line(state, self.specs)
+        # one websocket message for the whole redraw (data, ranges, summary, command): the
+        # browser then applies it and paints once, instead of once per changed property
+        with self.pn.io.hold():
+            self.message.visible = False
+            self.results = results
+            self._draw(results)
+            self.summary.object = summary_html(results)
+            self.command.value = command_line(state, self.specs)
 
     def _draw(self, results: Mapping[str, Any]) -> None:
         import numpy as np
@@ -500,8 +538,27 @@ class ExplorePage:
                     "height": [r.height[i] * nm],
                     "phi": [r.residence_fraction[i]],
                 }
-            else:
+            elif any(len(v) for v in self.collapse_src[m].data.values()):
                 self.collapse_src[m].data = {k: [] for k in self.collapse_src[m].data}
+        self._set_ranges([self.sources[m].data for m in self.models if m in results])
+
+    def _set_ranges(self, shown: list[dict[str, Any]]) -> None:
+        """Each plot's ranges: the extent of the curves shown, padded by 5 % (as Bokeh's
+        DataRange1d would) and widened to whole ticks (:func:`nice_range`); set only when
+        they change, so that a small slider move leaves the axes (and the browser's layout
+        of them) as they are."""
+        import numpy as np
+
+        for fig, xcol, ycol in self._axes:
+            for rng, col in ((fig.x_range, xcol), (fig.y_range, ycol)):
+                arrays = [np.asarray(d[col], dtype=float) for d in shown if len(d[col])]
+                values = np.concatenate(arrays) if arrays else np.zeros(0)
+                values = values[np.isfinite(values)]
+                if not values.size:
+                    continue
+                start, end = nice_range(float(values.min()), float(values.max()))
+                if (rng.start, rng.end) != (start, end):
+                    rng.update(start=start, end=end, reset_start=start, reset_end=end)
 
     def _csv_bytes(self) -> io.BytesIO:
         return io.BytesIO(export_csv(self.results).encode())

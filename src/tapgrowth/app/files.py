@@ -8,6 +8,8 @@ when the session ends.
 
 from __future__ import annotations
 
+import os
+import re
 import shutil
 import tempfile
 from dataclasses import dataclass, field
@@ -15,7 +17,14 @@ from pathlib import Path
 
 from tapgrowth.errors import DataError, ParameterError
 
-__all__ = ["DEFAULT_MAX_UPLOAD", "AppConfig", "UploadStore", "list_data_files", "resolve_data_file"]
+__all__ = [
+    "DEFAULT_MAX_UPLOAD",
+    "AppConfig",
+    "UploadStore",
+    "list_data_files",
+    "relative_paths",
+    "resolve_data_file",
+]
 
 #: default upload size limit [bytes]
 DEFAULT_MAX_UPLOAD = 50 * 1024 * 1024
@@ -95,8 +104,8 @@ class UploadStore:
         """Keep an upload; the name's suffix is kept (the readers use it).  DataError when
         it is empty or larger than ``max_upload``."""
         name = Path(filename or "upload").name or "upload"
-        if len(data) == 0:
-            raise DataError(f"{name}: the uploaded file is empty")
+        if len(data) == 0:  # the readers' words (tapgrowth inspect on an empty file)
+            raise DataError(f"{name}: empty file (0 bytes)")
         if len(data) > self.max_upload:
             raise DataError(
                 f"{name}: {len(data)} bytes is larger than the upload limit of "
@@ -109,8 +118,27 @@ class UploadStore:
         path.write_bytes(data)
         return path
 
+    @property
+    def directory(self) -> Path | None:
+        """The session's upload directory (None before the first upload)."""
+        return self._dir
+
     def cleanup(self) -> None:
         """Remove every upload of the session."""
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = None
+
+
+def relative_paths(text: str, data_dir: Path | None, uploads: Path | None = None) -> str:
+    """``text`` (a message for the page) without the server's folders: a path under
+    ``data_dir`` relative to it (the path the page lists), an upload by its file name."""
+    if uploads is not None:
+        up = str(uploads)
+        sep = re.escape(os.sep)
+        text = re.sub(re.escape(up) + sep + r"[^" + sep + r"]+" + sep, "", text)
+        text = text.replace(up, "(uploads)")
+    if data_dir is not None:
+        root = str(data_dir)
+        text = text.replace(root + os.sep, "").replace(root, "--data-dir")
+    return text

@@ -10,7 +10,7 @@ from typing import Any
 from tapgrowth.app import require_panel
 from tapgrowth.app.files import AppConfig
 
-__all__ = ["create_app", "is_loopback", "serve"]
+__all__ = ["create_app", "is_loopback", "serve", "websocket_origins"]
 
 TITLE = "tapgrowth"
 
@@ -27,6 +27,33 @@ def is_loopback(host: str) -> bool:
         except OSError:
             return False
         return bool(infos) and all(ipaddress.ip_address(i[4][0]).is_loopback for i in infos)
+
+
+def websocket_origins(host: str, port: int) -> list[str]:
+    """The ``host:port`` origins whose pages may open the app's websocket (Bokeh's
+    ``allow_websocket_origin``): the served host — with the loopback names for a loopback
+    address, the machine's names and addresses for a wildcard address (``0.0.0.0``, ``::``,
+    which serves every interface).  A page from anywhere else (another site open in the
+    user's browser) is refused at the handshake."""
+
+    def fmt(h: str) -> str:
+        return f"[{h}]:{port}" if ":" in h else f"{h}:{port}"
+
+    names = [host]
+    if is_loopback(host):
+        names += ["localhost", "127.0.0.1", "::1"]
+    elif host in ("0.0.0.0", "::", ""):
+        names = ["localhost", "127.0.0.1", "::1", socket.gethostname(), socket.getfqdn()]
+        try:
+            infos = socket.getaddrinfo(socket.gethostname(), None)
+        except OSError:
+            infos = []
+        names += [str(i[4][0]) for i in infos]
+    out: list[str] = []
+    for n in names:
+        if n and fmt(n) not in out:
+            out.append(fmt(n))
+    return out
 
 
 def _configure(pn: Any) -> None:
@@ -48,18 +75,24 @@ def create_app(config: AppConfig) -> Any:
     pages.append(("Your data", data.view))
     from tapgrowth.app.dynamics import DynamicsPage
 
-    pages.append(("Dynamics", DynamicsPage().view))
+    dynamics = DynamicsPage()
+    pages.append(("Dynamics", dynamics.view))
     from tapgrowth.app.sweep import SweepPage
 
     sweep = SweepPage(config)
     pages.append(("Sweep", sweep.view))
     if pn.state.curdoc is not None:
-        pn.state.on_session_destroyed(lambda _ctx: data.close())
+
+        def destroyed(_ctx: Any) -> None:
+            data.close()
+            dynamics.close()
+
+        pn.state.on_session_destroyed(destroyed)
     header = pn.pane.Markdown(
         f"## {TITLE} — growth of a nanoprotuberance under an oscillating AFM tip",
         margin=(0, 10),
     )
-    return pn.Column(header, pn.Tabs(*pages, dynamic=False, css_classes=["tg-tabs"]))
+    return pn.Column(header, pn.Tabs(*pages, dynamic=True, css_classes=["tg-tabs"]))
 
 
 def serve(
@@ -69,23 +102,23 @@ def serve(
     host: str = "127.0.0.1",
     open_browser: bool = True,
     ready: Any = None,
+    address: str | None = None,
 ) -> None:
     """Serve the app on ``host:port`` until Ctrl-C (then stop cleanly).
 
+    Only pages served from ``host`` may open the websocket (:func:`websocket_origins`).
+    ``address``: the interface to listen on when it is not ``host`` itself (a name that
+    resolves elsewhere, e.g. behind a proxy; the tests bind 127.0.0.1 under another name).
     ``ready(url)`` is called once the server listens (the command prints the address)."""
     pn: Any = require_panel()
     _configure(pn)
     url_host = f"[{host}]" if ":" in host else host
-    origins = [f"{url_host}:{port}"]
-    if is_loopback(host):
-        origins += [f"localhost:{port}", f"127.0.0.1:{port}"]
-    else:
-        origins = ["*"]
+    origins = websocket_origins(host, port)
     max_msg = max(20 * 1024 * 1024, int(config.max_upload * 1.4) + 1024 * 1024)
     server = pn.serve(
         {"/": lambda: create_app(config)},
         port=port,
-        address=host,
+        address=host if address is None else address,
         show=False,
         start=False,
         title=TITLE,

@@ -7,7 +7,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from tapgrowth.app.files import AppConfig, UploadStore, list_data_files, resolve_data_file
+from tapgrowth.app.files import (
+    AppConfig,
+    UploadStore,
+    list_data_files,
+    relative_paths,
+    resolve_data_file,
+)
 from tapgrowth.app.tasks import error_html, error_text, figure_png
 from tapgrowth.errors import DataError
 
@@ -126,7 +132,7 @@ class SweepPage:
         )
 
     def _uploaded(self, event: Any) -> None:
-        if not event.new:
+        if event.new is None:  # b"" is an (empty) upload: said so
             return
         try:
             path = self.uploads.save(self.upload.filename or "sweep.nc", event.new)
@@ -172,5 +178,6 @@ class SweepPage:
         self.plot.object = figure_png(fig)
 
     def _error(self, exc: BaseException) -> None:
-        self.message.object = error_html(f"error: {error_text(exc)}", "sweep-error")
+        text = relative_paths(error_text(exc), self.config.data_dir, self.uploads.directory)
+        self.message.object = error_html(f"error: {text}", "sweep-error")
         self.message.visible = True
