@@ -86,3 +86,46 @@ def close(a: float | None, b: float | None, rel: float = 1e-12) -> bool:
     if a is None or b is None:
         return a is b
     return bool(np.isclose(a, b, rtol=rel, atol=0))
+
+
+#: the key-press-to-paint probe of benchmarks/bench_app.py (the same code): every plot data
+#: source with an ``amplitude`` column reports its next change after a key press;
+#: ``window.__tgLatency`` gets the ms from the keydown to two animation frames after it
+PROBE_JS = """
+() => {
+  if (window.__tgProbe) { window.__tgLatency = null; window.__tgKey = null; return true; }
+  const doc = window.Bokeh.documents[0];
+  const all = doc._all_models instanceof Map ? [...doc._all_models.values()]
+                                              : Object.values(doc._all_models);
+  const sources = all.filter((m) => m.data && m.data.amplitude !== undefined);
+  window.__tgLatency = null;
+  window.__tgKey = null;
+  document.addEventListener("keydown", () => {
+    if (window.__tgKey === null) window.__tgKey = performance.now();
+  }, {capture: true});
+  for (const s of sources) {
+    s.change.connect(() => {
+      const t0 = window.__tgKey;
+      if (t0 === null || window.__tgLatency !== null) return;
+      requestAnimationFrame(() => requestAnimationFrame(() => {
+        if (window.__tgLatency === null) window.__tgLatency = performance.now() - t0;
+      }));
+    });
+  }
+  window.__tgProbe = sources.length;
+  return sources.length > 0;
+}
+"""
+
+AF_HANDLE = ".tg-slider-free_amplitude .noUi-handle"
+
+
+def press_latency(page: object, key: str = "ArrowRight", timeout_s: float = 60.0) -> float:
+    """One key press on the A_f slider's handle: ms from the keydown to the painted plot."""
+    assert page.evaluate(PROBE_JS), "no plot data source in the page"  # type: ignore[attr-defined]
+    page.locator(AF_HANDLE).first.focus()  # type: ignore[attr-defined]
+    page.keyboard.press(key)  # type: ignore[attr-defined]
+    page.wait_for_function(  # type: ignore[attr-defined]
+        "window.__tgLatency !== null", timeout=timeout_s * 1000
+    )
+    return float(page.evaluate("window.__tgLatency"))  # type: ignore[attr-defined]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shlex
 from pathlib import Path
 from typing import Any
@@ -224,3 +225,112 @@ def test_sweep_map_and_dynamics_pages(page: Any, app_server: str) -> None:
     assert status.endswith("points")
     _shot(page, "dynamics")
     assert_local(page.requests, app_server)
+
+
+# ---------------------------------------------------------------- responsiveness
+
+
+def _events(payload: Any) -> list[dict[str, Any]]:
+    """The document events of a Bokeh websocket frame (its content part), else []."""
+    if not isinstance(payload, str) or '"events"' not in payload:
+        return []
+    try:
+        doc = json.loads(payload)
+    except ValueError:
+        return []
+    return list(doc.get("events", [])) if isinstance(doc, dict) else []
+
+
+def test_a_slider_move_is_one_message_and_paints_quickly(
+    browser_context: Any, app_server: str
+) -> None:
+    """The redraw of a slider move travels as one message (data, ranges, summary, command)
+    and the browser sends nothing back after it (no range updates); the time from the key
+    press to the painted plot is measured and must meet the 200 ms target, scaled by the
+    machine's load per core (the target is for an unloaded machine)."""
+    import statistics
+
+    from app_support import press_latency
+
+    pg = browser_context.new_page()
+    frames: list[tuple[str, list[dict[str, Any]]]] = []
+
+    def watch(ws: Any) -> None:
+        ws.on("framereceived", lambda p: frames.append(("in", _events(p))))
+        ws.on("framesent", lambda p: frames.append(("out", _events(p))))
+
+    pg.on("websocket", watch)
+    pg.goto(app_server, timeout=300_000)
+    pg.wait_for_selector("#summary-table", timeout=300_000)
+    times = []
+    for i in range(12):
+        frames.clear()
+        times.append(press_latency(pg, "ArrowRight" if i < 6 else "ArrowLeft"))
+        pg.wait_for_timeout(300)  # anything the redraw would send back has gone by now
+        with_data = [
+            k
+            for k, (way, evs) in enumerate(frames)
+            if way == "in"
+            and any(e.get("kind") == "ColumnDataChanged" or e.get("attr") == "data" for e in evs)
+        ]
+        assert len(with_data) == 1, f"press {i}: the plot data came in {len(with_data)} messages"
+        redraw = frames[with_data[0]][1]
+        attrs = {e.get("attr") for e in redraw}
+        assert "text" in attrs, "the summary is not in the redraw's message"
+        sent_after = [evs for way, evs in frames[with_data[0] :] if way == "out" and evs]
+        assert not sent_after, f"press {i}: the browser sent {sent_after[:1]} after the redraw"
+    pg.close()
+    median = statistics.median(times[2:])
+    load = os.getloadavg()[0] / (os.cpu_count() or 1)
+    print(f"key press to painted plot: median {median:.0f} ms, load per core {load:.1f}")
+    assert median < 200 * max(1.0, load), f"median {median:.0f} ms at load {load:.1f}/core"
+
+
+def _wait_status(page: Any, ok: Any, timeout: float) -> str:
+    """Poll the Dynamics page's status (every 50 ms) until ``ok(text)``; the text."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    text = ""
+    while time.monotonic() < deadline:
+        text = page.locator("#dyn-status").first.inner_text()
+        if ok(text):
+            return str(text)
+        page.wait_for_timeout(50)
+    raise AssertionError(f"the dynamics status stayed {text!r} for {timeout} s")
+
+
+def test_a_long_dynamics_run_leaves_the_page_answering_and_cancels_at_once(page: Any) -> None:
+    """The run of the issue (thousands of periods per point): progress is shown, Cancel is
+    enabled, Explore's slider answers while it runs, and Cancel stops it within a second
+    plus the page's round trip."""
+    import time
+
+    from app_support import press_latency
+
+    _open_tab(page, "Dynamics")
+    page.locator(".tg-dyn-periods_per_point input").first.fill("20000")
+    page.locator(".tg-dyn-steps_per_period input").first.fill("256")
+    page.locator(".tg-dyn-zc-step input").first.fill("0.5nm")
+    page.locator(".tg-dyn-run button").first.click()
+
+    # progress: at least one chunk of points done (the worker may still be warming up)
+    def progressing(text: str) -> bool:
+        m = re.match(r"running: (\d+) / (\d+)", text)
+        return m is not None and 0 < int(m[1]) < int(m[2])
+
+    _wait_status(page, progressing, 300)
+    assert page.locator(".tg-dyn-cancel button").first.is_enabled()
+    _open_tab(page, "Explore")
+    page.wait_for_selector("#summary-table", timeout=60_000)
+    waited = press_latency(page)  # answers while the run goes on (it used to wait for it)
+    _open_tab(page, "Dynamics")
+    status = _wait_status(page, bool, 60)  # the tab drawn again
+    assert status.startswith("running"), f"the run ended before the test could cancel: {status}"
+    t0 = time.monotonic()
+    page.locator(".tg-dyn-cancel button").first.click()
+    _wait_status(page, lambda text: text == "cancelled", 30)
+    stopped = time.monotonic() - t0
+    assert stopped < 2.0, f"the page said cancelled {stopped:.2f} s after the click"
+    assert page.locator(".tg-dyn-run button").first.is_enabled()
+    print(f"slider during the run: {waited:.0f} ms; cancel to 'cancelled' shown: {stopped:.2f} s")

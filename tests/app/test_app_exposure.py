@@ -20,6 +20,7 @@ import pytest
 from app_support import needs_panel, synthetic_a11_csv
 
 from tapgrowth.app.files import AppConfig, relative_paths
+from tapgrowth.errors import ParameterError
 
 
 def _free_port() -> int:
@@ -34,7 +35,10 @@ def test_the_origins_are_the_served_host_only() -> None:
     assert websocket_origins("192.0.2.7", 5006) == ["192.0.2.7:5006"]
     assert websocket_origins("lab-pc.example", 80) == ["lab-pc.example:80"]
     loop = websocket_origins("127.0.0.1", 5006)
-    assert set(loop) == {"127.0.0.1:5006", "localhost:5006", "[::1]:5006"}
+    assert set(loop) == {"127.0.0.1:5006", "localhost:5006"}
+    assert set(websocket_origins("::1", 5006)) == {"127.0.0.1:5006", "localhost:5006"}
+    with pytest.raises(ParameterError, match="IPv6"):
+        websocket_origins("2001:db8::7", 5006)
     every = websocket_origins("0.0.0.0", 5006)
     assert f"{socket.gethostname()}:5006" in every and "localhost:5006" in every
     assert not any(o.startswith("*") or o.startswith("0.0.0.0") for o in every)

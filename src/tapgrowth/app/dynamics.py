@@ -203,7 +203,9 @@ class DynamicsPage:
             label="Run approach–retract", color="primary", css_classes=["tg-dyn-run"]
         )
         self.run_button.on_click(self._run)
-        self.cancel = pn.widgets.Button(label="Cancel", color="warning", disabled=True)
+        self.cancel = pn.widgets.Button(
+            label="Cancel", color="warning", disabled=True, css_classes=["tg-dyn-cancel"]
+        )
         self.cancel.on_click(lambda *_: self.task.cancel() if self.task else None)
         self.progress = pn.indicators.Progress(value=0, max=1, visible=False, width=300)
         self.message = pn.pane.HTML("", visible=False)

@@ -9,6 +9,7 @@ from typing import Any
 
 from tapgrowth.app import require_panel
 from tapgrowth.app.files import AppConfig
+from tapgrowth.errors import ParameterError
 
 __all__ = ["create_app", "is_loopback", "serve", "websocket_origins"]
 
@@ -34,16 +35,14 @@ def websocket_origins(host: str, port: int) -> list[str]:
     ``allow_websocket_origin``): the served host — with the loopback names for a loopback
     address, the machine's names and addresses for a wildcard address (``0.0.0.0``, ``::``,
     which serves every interface).  A page from anywhere else (another site open in the
-    user's browser) is refused at the handshake."""
-
-    def fmt(h: str) -> str:
-        return f"[{h}]:{port}" if ":" in h else f"{h}:{port}"
-
+    user's browser) is refused at the handshake.  IPv6 literals are left out: Bokeh's check
+    takes names and IPv4 addresses only (a page opened on ``[::1]`` cannot connect; use
+    ``localhost``)."""
     names = [host]
     if is_loopback(host):
-        names += ["localhost", "127.0.0.1", "::1"]
+        names += ["localhost", "127.0.0.1"]
     elif host in ("0.0.0.0", "::", ""):
-        names = ["localhost", "127.0.0.1", "::1", socket.gethostname(), socket.getfqdn()]
+        names = ["localhost", "127.0.0.1", socket.gethostname(), socket.getfqdn()]
         try:
             infos = socket.getaddrinfo(socket.gethostname(), None)
         except OSError:
@@ -51,8 +50,13 @@ def websocket_origins(host: str, port: int) -> list[str]:
         names += [str(i[4][0]) for i in infos]
     out: list[str] = []
     for n in names:
-        if n and fmt(n) not in out:
-            out.append(fmt(n))
+        if n and ":" not in n and f"{n}:{port}" not in out:
+            out.append(f"{n}:{port}")
+    if not out:
+        raise ParameterError(
+            f"--host {host}: an IPv6 address cannot be checked as a websocket origin by "
+            "Bokeh; give the machine's name (or an IPv4 address) instead"
+        )
     return out
 
 
