@@ -140,7 +140,7 @@ def shared_page(browser_context: Any, app_server: str) -> Iterator[Any]:
     requests: list[str] = []
     pg.on("request", lambda r: requests.append(r.url))
     pg.requests = requests
-    pg.goto(app_server)
+    pg.goto(app_server, timeout=300_000)  # a loaded machine serves the first page slowly
     pg.wait_for_selector("#summary-table", timeout=60_000)
     yield pg
     pg.close()

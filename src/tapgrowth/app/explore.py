@@ -513,6 +513,7 @@ class ExplorePage:
         import numpy as np
 
         nm, ms = 1e9, 1e3
+        shown: list[dict[str, Any]] = []
         for m in self.models:
             r = results.get(m)
             visible = r is not None
@@ -521,13 +522,15 @@ class ExplorePage:
             self.legend_items[m].visible = visible
             if r is None:
                 continue
-            self.sources[m].data = {
+            data = {
                 "t": r.time * ms,
                 "piezo": r.piezo * nm,
                 "amplitude": r.amplitude * nm,
                 "height": r.height * nm,
                 "phi": r.residence_fraction,
             }
+            self.sources[m].data = data
+            shown.append(data)
             s = r.summary
             if s.collapsed:
                 i = min(int(np.searchsorted(r.time, s.collapse_time)), r.time.size - 1)
@@ -540,7 +543,7 @@ class ExplorePage:
                 }
             elif any(len(v) for v in self.collapse_src[m].data.values()):
                 self.collapse_src[m].data = {k: [] for k in self.collapse_src[m].data}
-        self._set_ranges([self.sources[m].data for m in self.models if m in results])
+        self._set_ranges(shown)
 
     def _set_ranges(self, shown: list[dict[str, Any]]) -> None:
         """Each plot's ranges: the extent of the curves shown, padded by 5 % (as Bokeh's
@@ -551,12 +554,16 @@ class ExplorePage:
 
         for fig, xcol, ycol in self._axes:
             for rng, col in ((fig.x_range, xcol), (fig.y_range, ycol)):
-                arrays = [np.asarray(d[col], dtype=float) for d in shown if len(d[col])]
-                values = np.concatenate(arrays) if arrays else np.zeros(0)
-                values = values[np.isfinite(values)]
-                if not values.size:
+                lows, highs = [], []
+                for d in shown:
+                    a = d[col]
+                    a = a[np.isfinite(a)]
+                    if a.size:
+                        lows.append(float(a.min()))
+                        highs.append(float(a.max()))
+                if not lows:
                     continue
-                start, end = nice_range(float(values.min()), float(values.max()))
+                start, end = nice_range(min(lows), max(highs))
                 if (rng.start, rng.end) != (start, end):
                     rng.update(start=start, end=end, reset_start=start, reset_end=end)
 
