@@ -6,6 +6,7 @@ import importlib.util
 import math
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -129,3 +130,26 @@ def press_latency(page: object, key: str = "ArrowRight", timeout_s: float = 60.0
         "window.__tgLatency !== null", timeout=timeout_s * 1000
     )
     return float(page.evaluate("window.__tgLatency"))  # type: ignore[attr-defined]
+
+
+def run_async(make: Any, timeout: float = 900.0) -> Any:
+    """``asyncio.run(make())`` in a thread of its own (Playwright's sync API may hold this
+    thread's event loop when the browser tests ran first); its result or exception."""
+    import asyncio
+    import threading
+
+    out: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            out["value"] = asyncio.run(make())
+        except BaseException as exc:  # re-raised in the caller's thread
+            out["error"] = exc
+
+    t = threading.Thread(target=target)
+    t.start()
+    t.join(timeout)
+    assert not t.is_alive(), f"still running after {timeout} s"
+    if "error" in out:
+        raise out["error"]
+    return out.get("value")

@@ -4,7 +4,6 @@ empty upload."""
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import re
 import signal
@@ -17,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from app_support import needs_panel, synthetic_a11_csv
+from app_support import needs_panel, run_async, synthetic_a11_csv
 
 from tapgrowth.app.files import AppConfig, relative_paths
 from tapgrowth.errors import ParameterError
@@ -85,10 +84,10 @@ def test_the_websocket_refuses_a_foreign_origin() -> None:
             conn.close()
             return 101
 
-        assert asyncio.run(handshake("http://evil.example")) == 403
+        assert run_async(lambda: handshake("http://evil.example")) == 403
         # another service of the same host is another origin
-        assert asyncio.run(handshake(f"http://{HOST}:{port + 1}")) == 403
-        assert asyncio.run(handshake(f"http://{HOST}:{port}")) == 101
+        assert run_async(lambda: handshake(f"http://{HOST}:{port + 1}")) == 403
+        assert run_async(lambda: handshake(f"http://{HOST}:{port}")) == 101
     finally:
         proc.send_signal(signal.SIGINT)
         try:

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from app_support import run_async
 
 from tapgrowth.app.dynamics import WARM_UP, DynamicsRequest, curve_job, run_curve, warm_up
 from tapgrowth.app.tasks import Cancelled, Task, WorkerPool, error_text
@@ -34,8 +35,10 @@ def pool() -> Any:
 def test_a_curve_in_a_worker_is_the_direct_run_bit_for_bit(pool: WorkerPool) -> None:
     seen: list[tuple[int, int]] = []
     task = Task()
-    got = asyncio.run(
-        task.run_in_process(curve_job, (SMALL,), lambda d, n: seen.append((d, n)), pool=pool)
+    got = run_async(
+        lambda: task.run_in_process(
+            curve_job, (SMALL,), lambda d, n: seen.append((d, n)), pool=pool
+        )
     )
     ref = run_curve(SMALL)  # in this process: an independent run of the same kernels
     for ch in CHANNELS:
@@ -80,7 +83,7 @@ def test_cancel_ends_a_long_run_within_a_second_and_the_loop_stays_free(
             await run
         return time.monotonic() - t0, max(lags), task.total, task
 
-    stopped, lag, total, task = asyncio.run(scenario())
+    stopped, lag, total, task = run_async(scenario)
     assert stopped < 1.0, f"the run took {stopped:.2f} s to stop after Cancel"
     assert 0 < task.done < total  # stopped in the middle
     assert lag < 1.0, f"the event loop was blocked {lag:.2f} s while the worker ran"
@@ -89,10 +92,10 @@ def test_cancel_ends_a_long_run_within_a_second_and_the_loop_stays_free(
 def test_the_workers_error_is_the_pages_one_line_message(pool: WorkerPool) -> None:
     bad = DynamicsRequest(values={"tip_radius": -1.0})
     with pytest.raises(ParameterError, match="tip_radius") as info:
-        asyncio.run(Task().run_in_process(curve_job, (bad,), pool=pool))
+        run_async(lambda: Task().run_in_process(curve_job, (bad,), pool=pool))
     assert error_text(info.value).startswith("tip_radius")
     # the worker survives a failed job: the next run in it works
-    got = asyncio.run(Task().run_in_process(curve_job, (SMALL,), pool=pool))
+    got = run_async(lambda: Task().run_in_process(curve_job, (SMALL,), pool=pool))
     assert got.zc.size == run_curve(SMALL).zc.size
 
 
@@ -108,4 +111,4 @@ def test_a_worker_that_dies_is_an_error_not_a_hang(pool: WorkerPool) -> None:
         with pytest.raises(RuntimeError, match="worker process stopped"):
             await asyncio.wait_for(run, timeout=30)
 
-    asyncio.run(scenario())
+    run_async(scenario)
