@@ -8,6 +8,7 @@ runs this file before building the site."""
 from __future__ import annotations
 
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -62,6 +63,7 @@ def test_every_command_has_a_page(pages):
 
 def test_every_option_as_help_prints_it(pages):
     runner = CliRunner()
+    n_extras = n_ranges = 0
     for path in _commands():
         result = runner.invoke(main, [*path, "--help"], terminal_width=100)
         assert result.exit_code == 0, result.output
@@ -74,10 +76,14 @@ def test_every_option_as_help_prints_it(pages):
         # every bracketed extra (choices, [default: ...], [x>=0], [required]) and every
         # "Allowed: ..." range, exactly as --help prints it
         flat = re.sub(r"\s+", "", helptext)
-        extras = re.findall(r"\[[^\[\]]*\]", flat) + re.findall(r"Allowed:[^.]*\.", flat)
-        assert extras, path
-        for extra in extras:
+        extras = re.findall(r"\[[^\[\]]*\]", flat)
+        ranges = re.findall(r"Allowed:[\[(][^\])]*[\])][^.]*\.", flat)
+        for extra in extras + ranges:
             assert extra in page, (path, extra)
+        n_extras += len(extras)
+        n_ranges += len(ranges)
+    # the simulate and dynamics parameters alone give dozens of each
+    assert n_extras > 100 and n_ranges > 30, (n_extras, n_ranges)
 
 
 def test_group_pages_link_their_commands(pages):
@@ -102,11 +108,12 @@ def test_api_reference_covers_every_subpackage():
 
 
 def test_reexported_names_are_linked_not_documented_twice():
-    own, reexported = docs_exec.public_members("tapgrowth.analysis")
-    assert own == []
+    own, reexported, lazy = docs_exec.public_members("tapgrowth.analysis")
+    assert own == [] and lazy == []
     assert ("Curve", "tapgrowth.io.curves.Curve") in reexported
-    own, _ = docs_exec.public_members("tapgrowth.io")
-    assert own is not None and "load" in own
+    own, _, lazy = docs_exec.public_members("tapgrowth.io")
+    assert own is not None and "load" in own and "FORMATS" not in own
+    assert lazy == ["FORMATS"]
 
 
 def test_offline_check_finds_remote_loads(tmp_path):
@@ -139,3 +146,41 @@ def test_rst_text_escapes_markup():
     )
     assert tree.astext() == text
     assert len(tree.children) == 1 and tree.children[0].tagname == "paragraph"
+
+
+def _build(src: Path, out: Path) -> subprocess.CompletedProcess[str]:
+    (src / "conf.py").write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(ROOT / 'docs' / '_ext')!r})\n"
+        "extensions = ['myst_parser', 'tapgrowth_sphinx']\n"
+        "tapgrowth_generate = False\n"
+        "html_theme = 'furo'\n"
+    )
+    return subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "-q", "-b", "html", str(src), str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_a_failing_block_or_a_remote_load_fails_the_build(tmp_path):
+    """The build's own failure paths, on a two-page site: a block that raises and a page that
+    loads a script from a CDN each fail it, naming the page; without them it passes."""
+    src = tmp_path / "src"
+    src.mkdir()
+    ok = "# Good\n\n```python\nimport tapgrowth\nprint(tapgrowth.__version__)\n```\n"
+    (src / "index.md").write_text(ok + "\n```{toctree}\nother\n```\n")
+    (src / "other.md").write_text(
+        "# Bad\n\n```python\nraise SystemExit('this block fails')\n```\n\n"
+        '<script src="https://cdn.example.net/x.js"></script>\n'
+    )
+    proc = _build(src, tmp_path / "out")
+    assert proc.returncode != 0
+    assert "docs/other.md, python block 0" in proc.stderr
+    assert "this block fails" in proc.stderr
+    assert "other.html loads https://cdn.example.net/x.js" in proc.stderr
+    assert "index.md" not in proc.stderr  # the good page's block ran and passed
+    (src / "other.md").write_text("# Fine\n")
+    proc = _build(src, tmp_path / "out2")
+    assert proc.returncode == 0, proc.stderr

@@ -99,19 +99,26 @@ def api_modules(package: str = "tapgrowth") -> list[str]:
     return sorted(names)
 
 
-def public_members(module: str) -> tuple[list[str] | None, list[tuple[str, str]]]:
-    """(names defined in ``module`` to document, [(name, where it is defined)] re-exported)
-    from its ``__all__``; (None, []) when it has none (autodoc then takes what is defined in
-    the module).  A name is "defined here" unless it is a class, function or module whose
-    ``__module__`` is another module."""
+def public_members(
+    module: str,
+) -> tuple[list[str] | None, list[tuple[str, str]], list[str]]:
+    """From the ``__all__`` of ``module``: (names defined there, to document; [(name, where it
+    is defined)] re-exported; names its ``__getattr__`` computes on first use); (None, [], [])
+    when it has no ``__all__`` (autodoc then takes what is defined in the module).  A name is
+    "defined here" unless it is a class, function or module whose ``__module__`` is another
+    module."""
     mod = importlib.import_module(module)
     names = getattr(mod, "__all__", None)
     if names is None:
-        return None, []
+        return None, [], []
     own: list[str] = []
     reexported: list[tuple[str, str]] = []
+    lazy: list[str] = []
     for name in names:
         obj = getattr(mod, name)
+        if name not in vars(mod):  # computed by the module's __getattr__ on first use
+            lazy.append(name)
+            continue
         if inspect.ismodule(obj):
             reexported.append((name, obj.__name__))
             continue
@@ -120,7 +127,7 @@ def public_members(module: str) -> tuple[list[str] | None, list[tuple[str, str]]
             reexported.append((name, f"{home}.{getattr(obj, '__qualname__', name)}"))
         else:
             own.append(name)
-    return own, reexported
+    return own, reexported, lazy
 
 
 # -- the command-line reference ------------------------------------------------------------------
@@ -176,9 +183,9 @@ def command_tree(group: Any = None) -> list[tuple[tuple[str, ...], Any]]:
                 sub = cmd.get_command(ctx, name)
                 if sub is None:
                     raise RuntimeError(f"{' '.join(path)} lists {name!r} but has no such command")
-                walk(sub, (*path, name), click.Context(sub, info_name=name, parent=ctx))
+                walk(sub, (*path, name), _ctx(sub, name, ctx))
 
-    walk(group, (), click.Context(group, info_name="tapgrowth"))
+    walk(group, (), _ctx(group, "tapgrowth", None))
     return out
 
 
@@ -192,13 +199,21 @@ def _context(path: tuple[str, ...]) -> Any:
 
     from tapgrowth.cli import main
 
-    ctx = click.Context(main, info_name="tapgrowth")
+    ctx = _ctx(main, "tapgrowth", None)
     cmd: click.Command = main
     for name in path:
         assert isinstance(cmd, click.Group)
         cmd = cmd.get_command(ctx, name)
-        ctx = click.Context(cmd, info_name=name, parent=ctx)
+        ctx = _ctx(cmd, name, ctx)
     return ctx
+
+
+def _ctx(cmd: Any, name: str, parent: Any) -> Any:
+    """The context click makes for ``cmd`` (its ``context_settings``: ``-h`` as well as
+    ``--help``, inherited by the subcommands), without parsing anything."""
+    import click
+
+    return click.Context(cmd, info_name=name, parent=parent, **cmd.context_settings)
 
 
 def command_rst(path: tuple[str, ...], cmd: Any, children: list[tuple[str, ...]]) -> str:
@@ -234,7 +249,11 @@ def command_rst(path: tuple[str, ...], cmd: Any, children: list[tuple[str, ...]]
             lines += body if body[-1] == "" else [*body, ""]
     if children:
         lines += ["Commands", "--------", ""]
-        lines += [".. toctree::", "   :maxdepth: 1", ""]
+        for child in children:
+            sub = cmd.get_command(ctx, child[-1])
+            short = sub.get_short_help_str(limit=300)
+            lines += [f"* :doc:`{child[-1]} <{page_name(child)}>`: {rst_text(short)}"]
+        lines += ["", ".. toctree::", "   :hidden:", ""]
         lines += [f"   {page_name(c)}" for c in children]
         lines.append("")
     return "\n".join(lines)

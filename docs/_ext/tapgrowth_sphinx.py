@@ -14,7 +14,8 @@ in fresh interpreters, everything the build executes:
   table of paper checks.
 
 A page that shows an output waits for its run when Sphinx reads it.  At ``build-finished`` a
-failed block, example or reproduce fails the build (whatever ``-W`` says), and so does any
+failed block, example or reproduce is an error naming it, with the end of its stderr, and
+fails the build (whatever ``-W`` says), and so does any
 page that would load a script, style, font or image from the network
 (:func:`docs_exec.remote_assets`): the site is built and read offline.
 """
@@ -37,7 +38,6 @@ from pathlib import Path
 from typing import Any
 
 from sphinx.application import Sphinx
-from sphinx.errors import ExtensionError
 from sphinx.util import logging
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -146,6 +146,9 @@ def _generate(app: Sphinx) -> None:
     b = Builds(app)
     app.tapgrowth_builds = b  # type: ignore[attr-defined]
     gen = b.gen
+    if not app.config.tapgrowth_generate:  # only the pages' blocks (tests/test_docs_site.py)
+        _start_snippets(b)
+        return
     gen.mkdir(exist_ok=True)
     # long runs first, so that two workers end together
     b.reproduce = b.start("tapgrowth reproduce (the figures page)", _reproduce, gen / "figures")
@@ -153,6 +156,14 @@ def _generate(app: Sphinx) -> None:
         b.examples[script.stem] = b.start(
             f"docs/examples/{script.name}", _example, script, gen / "examples" / script.stem
         )
+    _start_snippets(b)
+    docs_exec.cli_pages(gen / "cli")
+    _api_pages(gen / "api")
+    _example_stubs(gen / "examples")
+    docs_exec._write_if_changed(gen / "figures.rst", "Figures\n=======\n")
+
+
+def _start_snippets(b: Builds) -> None:
     for page in sorted(b.src.glob("*.md")):
         for i, code in enumerate(docs_exec.python_blocks(page.read_text())):
             b.start(
@@ -162,17 +173,12 @@ def _generate(app: Sphinx) -> None:
                 code,
             )
 
-    docs_exec.cli_pages(gen / "cli")
-    _api_pages(gen / "api")
-    _example_stubs(gen / "examples")
-    docs_exec._write_if_changed(gen / "figures.rst", "Figures\n=======\n")
-
 
 def _api_pages(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     modules = docs_exec.api_modules()
     for name in modules:
-        own, reexported = docs_exec.public_members(name)
+        own, reexported, lazy = docs_exec.public_members(name)
         title = f"``{name}``"
         lines = [title, "=" * len(title), "", f".. automodule:: {name}"]
         if own is None:  # no __all__: autodoc's choice (defined here, documented)
@@ -180,6 +186,9 @@ def _api_pages(out: Path) -> None:
         elif own:
             lines += ["   :members: " + ", ".join(own)]
         lines += ["   :show-inheritance:", ""]
+        for n in lazy:
+            lines += [f".. autodata:: {name}.{n}", "   :no-value:", ""]
+            lines += [f"   Computed on first use (``{name}.__getattr__``).", ""]
         if reexported:
             lines += ["Also exported here (documented where they are defined):", ""]
             lines += [f"* :py:obj:`{n} <{target}>`" for n, target in reexported]
@@ -338,10 +347,10 @@ def _finished(app: Sphinx, exception: BaseException | None) -> None:
             "(the site must build and read offline)"
             for p, u in remote
         ]
-    if failures:
-        raise ExtensionError(
-            f"{len(failures)} failure(s) in the documentation build:\n\n" + "\n\n".join(failures)
-        )
+    for failure in failures:
+        LOG.error(f"tapgrowth: {failure}")
+    if failures:  # fails the build with or without -W
+        app.statuscode = 1
 
 
 _TABLE_ROW = re.compile(r"^\s*[|+]")
@@ -356,6 +365,9 @@ def _docstring(app: Sphinx, what: str, name: str, obj: Any, options: Any, lines:
 
 
 def setup(app: Sphinx) -> dict[str, Any]:
+    # False: run the pages' python blocks only, generate nothing (a test's small site)
+    app.add_config_value("tapgrowth_generate", True, "env", bool)
+    app.setup_extension("sphinx.ext.autodoc")
     app.connect("autodoc-process-docstring", _docstring)
     app.connect("builder-inited", _generate)
     app.connect("source-read", _source_read)
