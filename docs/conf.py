@@ -28,6 +28,9 @@ extensions = [
     "tapgrowth_sphinx",
 ]
 
+# "--static-force" stays two hyphens in the help texts and pages (no en dash, no curly quotes)
+smartquotes = False
+
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 exclude_patterns = ["_build", "_ext", "examples", "img/README*"]
@@ -49,7 +52,8 @@ napoleon_google_docstring = False
 
 html_theme = "furo"
 html_title = f"tapgrowth {release}"
-html_static_path: list[str] = []
+html_static_path = ["_static"]
+html_css_files = ["tapgrowth.css"]
 html_last_updated_fmt = None
 html_copy_source = False
 html_show_sourcelink = False
@@ -58,3 +62,7 @@ html_show_sourcelink = False
 # the "Attributes" sections of the dataclasses as fields of the class, not a second
 # description of each field beside autodoc's
 napoleon_use_ivar = True
+# a parameter's type as written ("path : path", "x : float"), not a cross-reference that the
+# Python domain would resolve to any attribute named path or x
+napoleon_use_param = False
+napoleon_use_rtype = False

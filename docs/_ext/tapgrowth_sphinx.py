@@ -46,6 +46,9 @@ import docs_exec
 LOG = logging.getLogger(__name__)
 GENERATED = "reference"
 WORKERS = 2
+# a run that takes longer is taken as hung (about 10 s each on an idle 2-core machine, 12 s for
+# reproduce; generous, so that a loaded CI machine does not fail a correct build)
+TIMEOUT = 1800
 
 
 @dataclass
@@ -68,7 +71,7 @@ def _timed(runs: list[float], f: Any, *args: Any) -> tuple[int, str, str]:
 
 def _snippet(code: str) -> Any:
     with tempfile.TemporaryDirectory(prefix="tapgrowth-docs-") as tmp:
-        return docs_exec.run_snippet(code, Path(tmp))
+        return docs_exec.run_snippet(code, Path(tmp), TIMEOUT)
 
 
 # the figures the build does not regenerate, and why (shown on the figures page)
@@ -99,7 +102,7 @@ def _reproduce(outdir: Path) -> Any:
         [sys.executable, "-c", _REPRODUCE, str(outdir), ",".join(NOT_REGENERATED)],
         capture_output=True,
         text=True,
-        timeout=600,
+        timeout=TIMEOUT,
         env=dict(os.environ, MPLBACKEND="Agg"),
     )
 
@@ -108,7 +111,7 @@ def _example(script: Path, outdir: Path) -> Any:
     if outdir.exists():
         shutil.rmtree(outdir)
     outdir.mkdir(parents=True)
-    return docs_exec.run_example(script, outdir)
+    return docs_exec.run_example(script, outdir, TIMEOUT)
 
 
 class Builds:
@@ -187,8 +190,9 @@ def _api_pages(out: Path) -> None:
             lines += ["   :members: " + ", ".join(own)]
         lines += ["   :show-inheritance:", ""]
         for n in lazy:
-            lines += [f".. autodata:: {name}.{n}", "   :no-value:", ""]
-            lines += [f"   Computed on first use (``{name}.__getattr__``).", ""]
+            # not autodoc: the value's own docstring would be its type's (dict's)
+            lines += [f".. py:data:: {name}.{n}", ""]
+            lines += [f"   Computed on first use (``{name}.__getattr__``; see its source).", ""]
         if reexported:
             lines += ["Also exported here (documented where they are defined):", ""]
             lines += [f"* :py:obj:`{n} <{target}>`" for n, target in reexported]
