@@ -66,3 +66,8 @@ napoleon_use_ivar = True
 # Python domain would resolve to any attribute named path or x
 napoleon_use_param = False
 napoleon_use_rtype = False
+# Two docstrings name a type by an attribute-like word (tapgrowth.analysis.fitting.PARAMETERS:
+# "parameters"; tapgrowth.io.jpk: "x"), which the Python domain finds on several classes
+# ("more than one target found", ref.python): Sphinx links one of them. Silenced here rather than
+# edited in the package in this change; with nitpicky off, no other ref.python warning arises.
+suppress_warnings = ["ref.python"]
