@@ -17,11 +17,15 @@ Rows (plain dicts, the same keys for every row of a batch; SI units):
 ``status``          ``ok`` or ``failed`` (rates also ``no growth event``)
 ``reason``          why not ok (empty when ok)
 fits                ``model``, ``free_amplitude`` [m], ``piezo_velocity`` [m/s], ``t0`` [s],
-                    ``n_points``, ``reduced_chi2``, and for each parameter NAME of the
+                    ``n_points``, ``reduced_chi2``, ``success`` (bool: the minimiser
+                    converged; None where failed), and for each parameter NAME of the
                     model (:data:`~tapgrowth.analysis.fit_models.FIT_MODELS`) ``NAME`` and
                     ``NAME_stderr`` [SI]; None / NaN where failed
 fits, mcmc          also ``converged`` (bool), ``acceptance_fraction``,
-                    ``n_effective_min``, ``rhat_max``, ``mcmc_message`` and for each
+                    ``n_effective_min``, ``rhat_max``, ``mcmc_message``, ``mcmc_steps``
+                    (steps run), ``mcmc_stopped`` (why: ``steps``, ``converged`` or
+                    ``max_steps``), ``mcmc_warnings`` (the posterior's warnings joined by
+                    " | ", empty if none) and for each
                     parameter ``NAME_median``, ``NAME_q16``, ``NAME_q84``, ``NAME_q025``,
                     ``NAME_q975`` [SI] (the keys of ``"posterior"`` in ``fit --json``;
                     NaN for a fixed parameter)
@@ -83,14 +87,31 @@ __all__ = [
 KINDS = ("rates", "fit")
 METHODS = ("leastsq", "mcmc")
 _BASE = ("file", "curve", "y", "x", "status", "reason")
-_FIT_INFO = ("model", "free_amplitude", "piezo_velocity", "t0", "n_points", "reduced_chi2")
+_FIT_INFO = (
+    "model",
+    "free_amplitude",
+    "piezo_velocity",
+    "t0",
+    "n_points",
+    "reduced_chi2",
+    "success",
+)
 #: the per-parameter posterior columns NAME_KEY: the keys of ``"posterior"`` in ``fit --json``
 POSTERIOR_KEYS = ("median", "q16", "q84", "q025", "q975")
-_MCMC_INFO = ("converged", "acceptance_fraction", "n_effective_min", "rhat_max", "mcmc_message")
+_MCMC_INFO = (
+    "converged",
+    "acceptance_fraction",
+    "n_effective_min",
+    "rhat_max",
+    "mcmc_message",
+    "mcmc_steps",
+    "mcmc_stopped",
+    "mcmc_warnings",
+)
 #: the per-parameter profile columns NAME_KEY
 PROFILE_KEYS = ("verdict", "profile_lower", "profile_upper")
 #: columns that hold text or a flag (None where failed), not numbers
-_NOT_NUMBERS = ("converged", "mcmc_message")
+_NOT_NUMBERS = ("converged", "success", "mcmc_message", "mcmc_stopped", "mcmc_warnings")
 
 
 @dataclass(frozen=True)
@@ -426,6 +447,9 @@ def uncertainty_row(
         row["n_effective_min"] = float(min(dg["n_effective"].values()))
         row["rhat_max"] = float(max(dg["rhat"].values()))
         row["mcmc_message"] = str(dg["message"])
+        row["mcmc_steps"] = int(dg["steps"])
+        row["mcmc_stopped"] = str(dg["stopped"])
+        row["mcmc_warnings"] = " | ".join(post.warnings)
         for n, q in post.summary().items():
             for k in POSTERIOR_KEYS:
                 row[f"{n}_{k}"] = float(q[k])
@@ -496,8 +520,9 @@ def batch_row(item: Item, kind: str, options: Mapping[str, Any]) -> dict[str, An
 def nest_fit_row(row: Mapping[str, Any], model: str) -> dict[str, Any]:
     """A fit row in the JSON form: ``parameters: {NAME: {"value", "stderr"}}``; a sampled
     row also ``posterior: {NAME: {"median", "q16", "q84", "q025", "q975", "unit"}}`` (the
-    free parameters) and ``diagnostics: {"converged", "acceptance_fraction",
-    "n_effective_min", "rhat_max", "message"}``, a profiled one ``identifiability: {NAME:
+    free parameters), ``diagnostics: {"converged", "acceptance_fraction",
+    "n_effective_min", "rhat_max", "message", "steps", "stopped"}``, ``converged`` and
+    ``warnings`` (a list), a profiled one ``identifiability: {NAME:
     {"verdict", "profile_lower", "profile_upper", "unit"}}``."""
     from tapgrowth.analysis.fit_models import fit_model
 
@@ -529,7 +554,11 @@ def nest_fit_row(row: Mapping[str, Any], model: str) -> dict[str, Any]:
             "n_effective_min": row.get("n_effective_min"),
             "rhat_max": row.get("rhat_max"),
             "message": row.get("mcmc_message"),
+            "steps": row.get("mcmc_steps"),
+            "stopped": row.get("mcmc_stopped"),
         }
+        out["converged"] = row.get("converged")
+        out["warnings"] = [w for w in str(row.get("mcmc_warnings") or "").split(" | ") if w]
     if any(f"{n}_verdict" in row for n in names):
         out["identifiability"] = {
             n: {
@@ -749,8 +778,12 @@ def map_dataset(
     if kind == "rates":
         cols = [c for c in cols if c != "amplitude_unit"]
     # text columns (a message, a verdict) and the convergence flag are not numbers
-    texts = [c for c in cols if c == "mcmc_message" or c.endswith("_verdict")]
-    flags = [c for c in cols if c == "converged"]
+    texts = [
+        c
+        for c in cols
+        if c in ("mcmc_message", "mcmc_stopped", "mcmc_warnings") or c.endswith("_verdict")
+    ]
+    flags = [c for c in cols if c in ("converged", "success")]
     cols = [c for c in cols if c not in texts and c not in flags]
     data = {c: np.full((ny, nx), np.nan) for c in cols}
     text = {c: np.full((ny, nx), "", dtype=object) for c in texts}

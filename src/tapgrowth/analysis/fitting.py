@@ -496,7 +496,8 @@ def fit_row(curve: Curve, model: str = "a11", **options: Any) -> dict[str, Any]:
 
 def result_row(base: Mapping[str, Any], r: FitResult) -> dict[str, Any]:
     """The row of a successful fit: ``base`` (file, curve, model), ``status = "ok"``, A_f,
-    v_p, t0, the point count, the reduced χ², and each parameter's value and stderr
+    v_p, t0, the point count, the reduced χ², the minimiser's ``success``, and each
+    parameter's value and stderr
     (``NAME``, ``NAME_stderr``) — what :func:`fit_row` returns and a batch's rows extend."""
     row = {
         **base,
@@ -507,6 +508,7 @@ def result_row(base: Mapping[str, Any], r: FitResult) -> dict[str, Any]:
         "t0": r.t0,
         "n_points": r.n_points,
         "reduced_chi2": r.reduced_chi2,
+        "success": bool(r.success),
     }
     for n, d in r.parameters.items():
         row[n] = d["value"]

@@ -476,9 +476,25 @@ def _with_spectrum_shape(func: Any) -> Any:
 @click.option(
     "--walkers", type=int, default=32, show_default=True, help="mcmc: ensemble size (even)"
 )
-@click.option("--steps", type=int, default=3000, show_default=True, help="mcmc: steps per walker")
 @click.option(
-    "--burn", type=int, default=1000, show_default=True, help="mcmc: steps discarded as burn-in"
+    "--steps",
+    type=int,
+    default=None,
+    help="mcmc: steps per walker of a fixed-length run (burn-in default 1000); default: "
+    "sample until converged (kept chain ≥ 50 τ, τ settled to 1 %, R-hat < 1.01), checked "
+    "every 100 steps, up to --max-steps",
+)
+@click.option(
+    "--burn",
+    type=int,
+    default=None,
+    help="mcmc: steps discarded as burn-in; default 1000 with --steps, else 5 τ",
+)
+@click.option(
+    "--max-steps",
+    type=int,
+    default=None,
+    help="mcmc: the longest run sampled until converged (not with --steps)  [default: 20000]",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="mcmc: seed of the run")
 @click.option(
@@ -529,8 +545,9 @@ def fit(
     use_dask: bool,
     method: str = "leastsq",
     walkers: int = 32,
-    steps: int = 3000,
-    burn: int = 1000,
+    steps: int | None = None,
+    burn: int | None = None,
+    max_steps: int | None = None,
     seed: int = 0,
     prior_items: tuple[str, ...] = (),
     compare_text: str | None = None,
@@ -579,17 +596,25 @@ def fit(
     }
     mcmc: dict[str, Any] | None = None
     if method == "mcmc":
-        from tapgrowth.analysis.inference import parse_priors
+        from tapgrowth.analysis.inference import DEFAULT_MAX_STEPS, parse_priors
 
+        if steps is not None and max_steps is not None:
+            raise ParameterError(
+                "--max-steps: only for the run sampled until converged, not with --steps"
+            )
+        max_steps = DEFAULT_MAX_STEPS if max_steps is None else max_steps
         mcmc = {
             "walkers": walkers,
             "steps": steps,
             "burn": burn,
+            "max_steps": max_steps,
             "seed": seed,
             "priors": parse_priors(prior_items, model),
         }
     elif prior_items:
         raise ParameterError("--prior: only with --method mcmc")
+    elif max_steps is not None:
+        raise ParameterError("--max-steps: only with --method mcmc")
     if compare_text is not None:
         if prior_items or profile:
             raise ParameterError("--compare: not with --prior or --profile (one model each)")
@@ -606,9 +631,14 @@ def fit(
     if shape is not None:
         options["spectrum"] = shape  # to the workers, and into the --store key
     if mcmc is not None:
-        from tapgrowth.analysis.inference import check_run
+        from tapgrowth.analysis.inference import DEFAULT_BURN, check_adaptive, check_run
 
-        check_run(walkers, steps, burn, len([n for n in fit_model(model).names if n not in fix]))
+        n_free = len([n for n in fit_model(model).names if n not in fix])
+        if steps is None:
+            assert max_steps is not None
+            check_adaptive(walkers, max_steps, burn, n_free)
+        else:
+            check_run(walkers, steps, DEFAULT_BURN if burn is None else burn, n_free)
         options["method"] = "mcmc"
         options["mcmc"] = mcmc
     if profile:
@@ -690,7 +720,8 @@ def fit(
             if n_conv < len(ok):
                 click.echo(
                     f"WARNING: {len(ok) - n_conv} of {len(ok)} posteriors NOT CONVERGED (column "
-                    "converged, reason in mcmc_message): run more --steps or a longer --burn"
+                    "converged, reason in mcmc_message): raise --max-steps (or, with --steps, "
+                    "run more --steps or a longer --burn)"
                 )
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json).strip())
@@ -797,6 +828,14 @@ def _shape_line(spectrum_json: dict[str, Any]) -> str:
     )
 
 
+#: the text of Posterior.stopped
+_STOPPED = {
+    "steps": "a fixed-length run",
+    "converged": "sampled until converged",
+    "max_steps": "stopped at --max-steps",
+}
+
+
 def _posterior_one(
     curve: Any,
     options: dict[str, Any],
@@ -837,8 +876,8 @@ def _posterior_one(
     dg = post.diagnostics()
     click.echo(
         f"{file} curve {curve.label}: {model} posterior, {post.problem.t.size} points, "
-        f"{dg['walkers']} walkers × {post.steps} steps (burn {post.burn}), acceptance "
-        f"{dg['acceptance_fraction']:.2f}"
+        f"{dg['walkers']} walkers × {post.steps} steps (burn {post.burn}; "
+        f"{_STOPPED[post.stopped]}), acceptance {dg['acceptance_fraction']:.2f}"
     )
     summary = post.summary()
     w = _name_width(summary)
@@ -850,6 +889,8 @@ def _posterior_one(
             f"R-hat {dg['rhat'][k]:.4f})"
         )
     click.echo(("" if post.converged else "WARNING: ") + post.message)
+    for warning in post.warnings:
+        click.echo("WARNING: " + warning)
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json))
     if ident is not None:
