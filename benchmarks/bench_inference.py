@@ -5,16 +5,17 @@
     PYTHONPATH=src python benchmarks/bench_inference.py --coverage kv [--seeds 20]
     PYTHONPATH=src python benchmarks/bench_inference.py --likelihood [--repeats 5]
 
-Speed: wall time of :func:`tapgrowth.analysis.inference.sample_posterior` with the default
-run (32 walkers × 3000 steps, 1000 burn-in) on the paper's Sec. IV regime (A_f = 36 nm,
-J0·F_ext = 20 nm, τN = 143 µs, d_c = 3 nm, v_p = 400 nm/s, 0.05 nm noise): an Eq. A11 curve
-(600 points; the compiled χ²) and a Kelvin-Voigt curve fitted with ``kv`` (d_c fixed, 400
-points; one core simulation per parameter set), and the effective samples per second (the
-smallest ESS over the parameters / wall time) and the CPU time of the process (the wall
-time on an idle core), beside the targets (A11 < 10 s, kv < 2 min on 2 cores).  Median of
-``--repeats`` runs (kv: a third as many, at least one).  The χ² of all walkers of a step is
-one compiled call for both (:mod:`tapgrowth.analysis.linear_likelihood`,
-:mod:`tapgrowth.analysis.kv_likelihood`).
+Speed: wall time of :func:`tapgrowth.analysis.inference.sample_posterior` with the
+fixed-length run of 32 walkers × 3000 steps, 1000 burn-in (``--steps``, ``--burn``; the run
+sampled until converged is benchmarks/bench_convergence.py's) on the paper's Sec.  IV regime
+(A_f = 36 nm, J0·F_ext = 20 nm, τN = 143 µs, d_c = 3 nm, v_p = 400 nm/s, 0.05 nm noise): an
+Eq.  A11 curve (600 points; the compiled χ²) and a Kelvin-Voigt curve fitted with ``kv``
+(d_c fixed, 400 points; one core simulation per parameter set), and the effective samples
+per second (the smallest ESS over the parameters / wall time) and the CPU time of the
+process (the wall time on an idle core), beside the targets (A11 < 10 s, kv < 2 min on 2
+cores).  Median of ``--repeats`` runs (kv: a third as many, at least one).  The χ² of all
+walkers of a step is one compiled call for both
+(:mod:`tapgrowth.analysis.linear_likelihood`, :mod:`tapgrowth.analysis.kv_likelihood`).
 
 Likelihood: the χ² of one parameter set (of 32 about the least-squares optimum, one call as
 the sampler makes it) for kv, map, kv-spectrum and kv2 on the kv curve above, through the
@@ -38,7 +39,7 @@ import time
 from typing import Any
 
 from tapgrowth.analysis.fitting import model_z
-from tapgrowth.analysis.inference import sample_posterior
+from tapgrowth.analysis.inference import DEFAULT_BURN, DEFAULT_STEPS, sample_posterior
 from tapgrowth.analysis.synthetic import curve_from_function, curve_from_result
 from tapgrowth.io.curves import Curve
 
@@ -95,7 +96,7 @@ def run(model: str, seed: int, coverage: bool = False, **kw: Any) -> Any:
 TARGET_S = {"a11": 10.0, "kv": 120.0}
 
 
-def speed(repeats: int) -> None:
+def speed(repeats: int, **kw: Any) -> None:
     import os
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
@@ -109,7 +110,7 @@ def speed(repeats: int) -> None:
         times, cpus, posts = [], [], []
         for k in range(n):
             t, c = time.perf_counter(), time.process_time()
-            posts.append(run(model, k))
+            posts.append(run(model, k, **kw))
             times.append(time.perf_counter() - t)
             cpus.append(time.process_time() - c)
         w, cpu = statistics.median(times), statistics.median(cpus)
@@ -191,12 +192,14 @@ def main() -> None:
     ap.add_argument("--likelihood", action="store_true", help="χ² per set, both ways")
     a = ap.parse_args()
     kw = {k: v for k, v in (("walkers", a.walkers), ("steps", a.steps), ("burn", a.burn)) if v}
+    kw.setdefault("steps", DEFAULT_STEPS)  # the fixed-length run these figures have measured
+    kw.setdefault("burn", DEFAULT_BURN)
     if a.likelihood:
         likelihood(max(3, a.repeats))
     elif a.coverage:
         coverage(a.coverage, a.seeds or (50 if a.coverage == "a11" else 20), **kw)
     else:
-        speed(a.repeats)
+        speed(a.repeats, **kw)
 
 
 if __name__ == "__main__":

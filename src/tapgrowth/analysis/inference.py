@@ -983,10 +983,17 @@ def run_ensemble(
         target = logp
         x0 = p0
     else:
-        cw = coords
+        idx = np.flatnonzero(coords.log)
+        lt = np.ascontiguousarray(coords.chol.T)
+        centre = coords.centre
 
         def target(u: FloatArray) -> FloatArray:
-            return np.asarray(logp(cw.theta(u)) + cw.log_jacobian(u), dtype=np.float64)
+            # ln p(θ(u)) + Σ_log y_j: Coordinates.theta and log_jacobian in one pass
+            y = np.atleast_2d(u) @ lt + centre
+            th = y.copy()
+            with np.errstate(over="ignore"):
+                th[:, idx] = np.exp(y[:, idx])
+            return np.asarray(logp(th) + y[:, idx].sum(axis=1), dtype=np.float64)
 
         x0 = coords.u(p0)
     ens = emcee.EnsembleSampler(walkers, k, target, vectorize=True, moves=_moves(emcee, sampler))
