@@ -7,9 +7,9 @@
 
 Speed: wall time of :func:`tapgrowth.analysis.inference.sample_posterior` with the
 fixed-length run of 32 walkers × 3000 steps, 1000 burn-in (``--steps``, ``--burn``; the run
-sampled until converged is benchmarks/bench_convergence.py's) on the paper's Sec.  IV regime
+sampled until converged is benchmarks/bench_convergence.py's) on the paper's Sec. IV regime
 (A_f = 36 nm, J0·F_ext = 20 nm, τN = 143 µs, d_c = 3 nm, v_p = 400 nm/s, 0.05 nm noise): an
-Eq.  A11 curve (600 points; the compiled χ²) and a Kelvin-Voigt curve fitted with ``kv``
+Eq. A11 curve (600 points; the compiled χ²) and a Kelvin-Voigt curve fitted with ``kv``
 (d_c fixed, 400 points; one core simulation per parameter set), and the effective samples
 per second (the smallest ESS over the parameters / wall time) and the CPU time of the
 process (the wall time on an idle core), beside the targets (A11 < 10 s, kv < 2 min on 2
