@@ -821,7 +821,9 @@ def _tau(chain: FloatArray) -> FloatArray:
     """emcee's integrated autocorrelation time of each parameter of a chain (steps, walkers,
     k)."""
     emcee = _emcee()
-    return np.asarray(emcee.autocorr.integrated_time(chain, tol=0, quiet=True), dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):  # a walker that has not moved yet
+        tau = emcee.autocorr.integrated_time(chain, tol=0, quiet=True)
+    return np.asarray(tau, dtype=np.float64)
 
 
 def sample_posterior(
