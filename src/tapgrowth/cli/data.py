@@ -596,21 +596,22 @@ def fit(
     }
     mcmc: dict[str, Any] | None = None
     if method == "mcmc":
-        from tapgrowth.analysis.inference import DEFAULT_MAX_STEPS, parse_priors
+        from tapgrowth.analysis.inference import DEFAULT_BURN, DEFAULT_MAX_STEPS, parse_priors
 
         if steps is not None and max_steps is not None:
             raise ParameterError(
                 "--max-steps: only for the run sampled until converged, not with --steps"
             )
-        max_steps = DEFAULT_MAX_STEPS if max_steps is None else max_steps
         mcmc = {
             "walkers": walkers,
             "steps": steps,
-            "burn": burn,
-            "max_steps": max_steps,
+            "burn": DEFAULT_BURN if steps is not None and burn is None else burn,
             "seed": seed,
             "priors": parse_priors(prior_items, model),
         }
+        if steps is None:  # a fixed-length run's options (and --store key) are as before
+            max_steps = DEFAULT_MAX_STEPS if max_steps is None else max_steps
+            mcmc["max_steps"] = max_steps
     elif prior_items:
         raise ParameterError("--prior: only with --method mcmc")
     elif max_steps is not None:
