@@ -349,6 +349,17 @@ class CommandSettings:
         low_inclusive=True,
         integer=True,
     )
+    max_steps: int = param_field(
+        20_000,
+        "",
+        "",
+        "mcmc: the longest run sampled until converged; from 1 to 1e8 (as --steps; the sampler "
+        "itself asks for at least one check, 100 steps)",
+        1,
+        100_000_000,
+        low_inclusive=True,
+        integer=True,
+    )
     seed: int = param_field(
         0,
         "",

@@ -446,7 +446,7 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
 
 # the options of `fit` that only the posterior sampling reads
 _MCMC_ONLY = {"walkers": "--walkers", "steps": "--steps", "burn": "--burn", "seed": "--seed",
-              "prior_items": "--prior"}  # fmt: skip
+              "max_steps": "--max-steps", "prior_items": "--prior"}  # fmt: skip
 
 
 def _refuse_mcmc_options(ctx: click.Context, method: str) -> None:
@@ -616,14 +616,22 @@ def _with_spectrum_shape(func: Any) -> Any:
     "--walkers", SETTINGS["walkers"], "mcmc: ensemble size (even)", default=32, show_default=True
 )
 @checked_option(
-    "--steps", SETTINGS["steps"], "mcmc: steps per walker", default=3000, show_default=True
+    "--steps",
+    SETTINGS["steps"],
+    "mcmc: steps per walker of a fixed-length run (burn-in default 1000); default: sample "
+    "until converged (kept chain ≥ 50 τ, τ settled to 1 %, R-hat < 1.01), checked every 100 "
+    "steps, up to --max-steps",
 )
 @checked_option(
     "--burn",
     SETTINGS["burn"],
-    "mcmc: steps discarded as burn-in",
-    default=1000,
-    show_default=True,
+    "mcmc: steps discarded as burn-in; default 1000 with --steps, else 5 τ",
+)
+@checked_option(
+    "--max-steps",
+    SETTINGS["max_steps"],
+    "mcmc: the longest run sampled until converged (not with --steps; at least one check of "
+    "100 steps)  [default: 20000]",
 )
 @checked_option("--seed", SETTINGS["seed"], "mcmc: seed of the run", default=0, show_default=True)
 @click.option(
@@ -674,8 +682,9 @@ def fit(
     use_dask: bool,
     method: str = "leastsq",
     walkers: int = 32,
-    steps: int = 3000,
-    burn: int = 1000,
+    steps: int | None = None,
+    burn: int | None = None,
+    max_steps: int | None = None,
     seed: int = 0,
     prior_items: tuple[str, ...] = (),
     compare_text: str | None = None,
@@ -733,15 +742,22 @@ def fit(
     }
     mcmc: dict[str, Any] | None = None
     if method == "mcmc":
-        from tapgrowth.analysis.inference import parse_priors
+        from tapgrowth.analysis.inference import DEFAULT_BURN, DEFAULT_MAX_STEPS, parse_priors
 
+        if steps is not None and max_steps is not None:
+            raise ParameterError(
+                "--max-steps: only for the run sampled until converged, not with --steps"
+            )
         mcmc = {
             "walkers": walkers,
             "steps": steps,
-            "burn": burn,
+            "burn": DEFAULT_BURN if steps is not None and burn is None else burn,
             "seed": seed,
             "priors": parse_priors(prior_items, model),
         }
+        if steps is None:  # a fixed-length run's options (and --store key) are as before
+            max_steps = DEFAULT_MAX_STEPS if max_steps is None else max_steps
+            mcmc["max_steps"] = max_steps
     else:
         _refuse_mcmc_options(click.get_current_context(), method)
     if compare_text is not None:
@@ -760,9 +776,14 @@ def fit(
     if shape is not None:
         options["spectrum"] = shape  # to the workers, and into the --store key
     if mcmc is not None:
-        from tapgrowth.analysis.inference import check_run
+        from tapgrowth.analysis.inference import DEFAULT_BURN, check_adaptive, check_run
 
-        check_run(walkers, steps, burn, len([n for n in fit_model(model).names if n not in fix]))
+        n_free = len([n for n in fit_model(model).names if n not in fix])
+        if steps is None:
+            assert max_steps is not None
+            check_adaptive(walkers, max_steps, burn, n_free)
+        else:
+            check_run(walkers, steps, DEFAULT_BURN if burn is None else burn, n_free)
         options["method"] = "mcmc"
         options["mcmc"] = mcmc
     if profile:
@@ -854,7 +875,8 @@ def fit(
             if n_conv < len(ok):
                 click.echo(
                     f"WARNING: {len(ok) - n_conv} of {len(ok)} posteriors NOT CONVERGED (column "
-                    "converged, reason in mcmc_message): run more --steps or a longer --burn"
+                    "converged, reason in mcmc_message): raise --max-steps (or, with --steps, "
+                    "run more --steps or a longer --burn)"
                 )
     if spectrum_json is not None:
         click.echo(_shape_line(spectrum_json).strip())
@@ -983,6 +1005,14 @@ def _shape_line(spectrum_json: dict[str, Any]) -> str:
     )
 
 
+#: the text of Posterior.stopped
+_STOPPED = {
+    "steps": "a fixed-length run",
+    "converged": "sampled until converged",
+    "max_steps": "stopped at --max-steps",
+}
+
+
 def _posterior_one(
     curve: Any,
     options: dict[str, Any],
@@ -1025,8 +1055,8 @@ def _posterior_one(
     dg = post.diagnostics()
     click.echo(
         f"{file} curve {curve.label}: {model} posterior, {post.problem.t.size} points, "
-        f"{dg['walkers']} walkers × {post.steps} steps (burn {post.burn}), acceptance "
-        f"{dg['acceptance_fraction']:.2f}"
+        f"{dg['walkers']} walkers × {post.steps} steps (burn {post.burn}; "
+        f"{_STOPPED[post.stopped]}), acceptance {dg['acceptance_fraction']:.2f}"
     )
     summary = post.summary()
     w = _name_width(summary)
@@ -1038,6 +1068,8 @@ def _posterior_one(
             f"R-hat {dg['rhat'][k]:.4f})"
         )
     click.echo(("" if post.converged else "WARNING: ") + post.message)
+    for warning in post.warnings:
+        click.echo("WARNING: " + warning)
     for line in _calibration_lines(d["calibration"]):
         click.echo(f"  {line}")
     if spectrum_json is not None:
