@@ -31,6 +31,7 @@ from tapgrowth.dynamics.params import (
     SCHEMES,
     SURFACE_KINDS,
     SURFACES,
+    check_given,
     check_supported,
 )
 from tapgrowth.dynamics.system import TappingSystem
@@ -254,7 +255,11 @@ def test_a_field_is_read_or_refused(surface: str, law: str, name: str) -> None:
     values = {**_inputs(surface, law, 1, "ifrk4"), **ALTERNATIVES[name]}
     if surface in readers or law in readers:
         if surface == "rigid" and name in RIGID_EXEMPT:
-            pytest.skip("the rigid surface does not read it; from_flat fills it (issue 19)")
+            # from_flat fills it (the app passes every field); the edges refuse it by name
+            with pytest.raises(ParameterError) as refused:
+                check_given(surface, ALTERNATIVES[name])
+            assert name in str(refused.value) and "'rigid'" in str(refused.value)
+            return
         got = _curve(values, "stepwise")
         assert not np.array_equal(got, _result(surface, law, 1, "ifrk4", "stepwise")), name
         return
@@ -288,14 +293,17 @@ def _cli(args: list[str], tmp_path: Path) -> Any:
         (["--surface", "kelvin-voigt"], ("--prony", "kelvin-voigt")),
         (["--work-of-adhesion", "0.2J/m^2"], ("work_of_adhesion", "'jkr'")),
         (["--surface", "kelvin-voigt", "--glassy-compliance", "1m/N"], ("glassy",)),
+        (["--compliance", "2m/N"], ("compliance", "'rigid'")),
+        (["--surface", "rigid", "--relaxation-time", "50us"], ("relaxation_time", "'rigid'")),
+        (["--sample-force", "attractive", "--j0-fext", "20nm"], ("sample_force", "j0_fext")),
     ],
 )
 def test_cli_refuses_an_option_the_model_does_not_use(
     args: list[str], named: tuple[str, ...], tmp_path: Path
 ) -> None:
-    prony = ["--prony", str(DATA / "PIB.txt")] if "--work-of-adhesion" not in args else []
-    if "--glassy-compliance" in args:
-        prony = []
+    prony = ["--prony", str(DATA / "PIB.txt")] if "generalized-maxwell" in args else []
+    if args == ["--surface", "kelvin-voigt"]:
+        prony = ["--prony", str(DATA / "PIB.txt")]
     res, out = _cli([*args, *prony], tmp_path)
     assert res.exit_code == 2, res.output
     lines = res.output.strip().splitlines()

@@ -120,3 +120,25 @@ def test_list_options_take_units() -> None:
 def test_bad_options(options: str, match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         parse_config(f'model = "dynamics"\n[options]\n{options}\n[axes]\nfree_amplitude = ["6nm"]')
+
+
+@pytest.mark.parametrize(
+    ("options", "fixed", "match"),
+    [
+        (f'surface = "kelvin-voigt"\nprony = "{PIB.as_posix()}"', "", "options.prony: not read"),
+        (f'prony = "{PIB.as_posix()}"', "", "options.prony: not read"),
+        ('surface = "rigid"', 'compliance = "2m/N"', "compliance: not read by kind = 'rigid'"),
+    ],
+)
+def test_an_option_the_surface_does_not_read_is_refused(
+    options: str, fixed: str, match: str
+) -> None:
+    """Before, build_system dropped a Prony file given with another surface, and the rigid
+    surface took a compliance it never reads."""
+    from tapgrowth.errors import TapgrowthError
+
+    with pytest.raises(TapgrowthError, match=match):
+        parse_config(
+            f'model = "dynamics"\n[options]\n{options}\n[fixed]\n{fixed}\n'
+            '[axes]\nfree_amplitude = ["6nm"]'
+        )

@@ -18,6 +18,7 @@ from tapgrowth.cli.common import (
     jsonable,
     parameter_options,
 )
+from tapgrowth.dynamics.params import check_given
 from tapgrowth.dynamics.system import DistanceRange, TappingSystem
 from tapgrowth.errors import ParameterError
 
@@ -180,6 +181,7 @@ def approach_retract_cmd(
     fields = TappingSystem.flat_fields()
     flat = given(values, fields)
     flat.setdefault("kind", "rigid")
+    check_given(flat["kind"], flat)
     if prony is not None:
         from tapgrowth.materials import read_prony_file
 

@@ -21,6 +21,7 @@ Geometry and signs (used everywhere in :mod:`tapgrowth.dynamics`)
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -47,11 +48,13 @@ __all__ = [
     "SCHEMES",
     "SURFACES",
     "SURFACE_KINDS",
+    "SURFACE_UNREAD",
     "ContactModel",
     "KernelFamily",
     "Numerics",
     "Surface",
     "check_fields",
+    "check_given",
     "check_supported",
 ]
 
@@ -227,6 +230,31 @@ FIELD_READERS: dict[str, tuple[str, ...]] = {
 }
 """For each field of :class:`ContactModel` and :class:`Surface` that not every law or surface
 reads, the force laws and surfaces that read it (:func:`check_fields`)."""
+
+SURFACE_UNREAD: dict[str, tuple[str, ...]] = {
+    "rigid": ("compliance", "j0_fext", "relaxation_time", "sample_force"),
+}
+"""For a surface, the flat inputs of :meth:`~tapgrowth.dynamics.TappingSystem.from_flat`
+that it does not read although :data:`FIELD_READERS` lists the point-mass surfaces together:
+the rigid surface has no compliance, no creep and no force acting on it.  ``from_flat`` still
+fills the rigid surface's compliance from the default J0·F_ext (the app passes every field of
+its page with every surface), so the refusal is of inputs *given by name* at the edges
+(:func:`check_given`: the CLI and the sweeps)."""
+
+
+def check_given(kind: str, given: Iterable[str]) -> None:
+    """Refuse (:class:`~tapgrowth.errors.ParameterError`) inputs given by name that the
+    surface ``kind`` does not read (:data:`SURFACE_UNREAD`), naming them and the surfaces
+    that read them."""
+    unread = [name for name in SURFACE_UNREAD.get(kind, ()) if name in given]
+    if unread:
+        readers = [k for k in SURFACE_KINDS if k not in SURFACE_UNREAD]
+        raise ParameterError(
+            f"{', '.join(unread)}: not read by kind = {kind!r} (a rigid surface neither creeps "
+            f"nor deforms; read by {_listed(tuple(readers))}); leave "
+            f"{'them' if len(unread) > 1 else 'it'} out or choose such a surface"
+        )
+
 
 # the CLI flag where it is not the field's name (the messages name both)
 _FIELD_FLAGS = {"prony_times": "--prony", "prony_moduli": "--prony"}

@@ -184,7 +184,9 @@ def _distances(params: Mapping[str, float]) -> Any:
 def build_system(params: Mapping[str, float], options: Mapping[str, Any]) -> Any:
     """The :class:`~tapgrowth.dynamics.TappingSystem` of one point
     (:meth:`~tapgrowth.dynamics.TappingSystem.from_flat`; the surface is rigid by default)."""
+    from tapgrowth.dynamics.params import check_given
     from tapgrowth.dynamics.system import TappingSystem
+    from tapgrowth.errors import ParameterError
 
     p: dict[str, Any] = {
         k: v for k, v in params.items() if k not in ("zc_start", "zc_stop", "zc_step")
@@ -193,10 +195,14 @@ def build_system(params: Mapping[str, float], options: Mapping[str, Any]) -> Any
     for opt, name in _CHOICE_OPTIONS.items():
         if opt in options and opt != "surface":
             p[name] = options[opt]
+    check_given(p["kind"], p)
     lists = _model_lists(options)
-    if p["kind"] != "generalized-maxwell":  # the arms belong to that surface only
-        lists.pop("prony_times", None)
-        lists.pop("prony_moduli", None)
+    if p["kind"] != "generalized-maxwell" and "prony_times" in lists:  # the arms' surface only
+        raise ParameterError(
+            f"options.prony: not read by surface = {p['kind']!r} (the Prony series is the "
+            "generalized-maxwell surface's); leave it out or set surface = "
+            "'generalized-maxwell'"
+        )
     return TappingSystem.from_flat(**p, **lists)
 
 
