@@ -169,6 +169,18 @@ def test_cli_simulate_with_a_prony_file_and_temperature(tmp_path: Path) -> None:
         (["simulate", "--temperature", "300"], "WLF"),
         (["simulate", "--prony", str(PIB), "--creep-spectrum", str(creep)], "not both"),
         (["simulate", "--prony", str(PIB), "--equilibrium-modulus", "1e5", "--wlf", "x"], "wlf"),
+        (
+            [
+                "simulate",
+                "--prony",
+                str(PIB),
+                "--equilibrium-modulus",
+                "1e5",
+                "--wlf",
+                "17.44,51.6,250",
+            ],
+            "needs --temperature",
+        ),
     ]:
         r = _run(*bad)
         assert r.returncode == 2 and msg in r.stderr, (bad, r.stderr)

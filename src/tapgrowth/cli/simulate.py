@@ -180,6 +180,12 @@ def simulate(
     if spectrum is None:
         if shift is not None:
             raise ParameterError("--wlf: needs a spectrum (--prony or --creep-spectrum)")
+    if shift is not None and "temperature" not in flat:
+        raise ParameterError(
+            "--wlf: needs --temperature (without it the spectrum stays at T_ref, a_T = 1, and "
+            "--wlf would change nothing)"
+        )
+    if spectrum is None:
         params = GrowthParameters.from_flat(**flat)
     else:
         params = GrowthParameters.from_flat_spectrum(spectrum, wlf=shift, **flat)
