@@ -497,7 +497,9 @@ class Posterior:
 
     def to_json_dict(self) -> dict[str, Any]:
         """The ``fit --method mcmc --json`` object: the least-squares one plus
-        ``method``, ``posterior``, ``prior`` and ``diagnostics``."""
+        ``method``, ``posterior``, ``prior`` and ``diagnostics``; ``warnings`` are the
+        posterior's (:attr:`warnings`), the least-squares fit's (of its standard errors, which
+        a posterior does not report) move to ``least_squares_warnings``."""
         d = self.fit.to_json_dict()
         d["method"] = "mcmc"
         d["posterior"] = self.summary()
@@ -506,7 +508,8 @@ class Posterior:
             for k, n in enumerate(self.names)
         }
         d["diagnostics"] = self.diagnostics()
-        d["warnings"] = [*d.get("warnings", []), *self.warnings]
+        d["least_squares_warnings"] = d.pop("warnings", [])
+        d["warnings"] = list(self.warnings)
         return d
 
     def thinned(self, max_draws: int = 1000) -> FloatArray:

@@ -18,8 +18,8 @@ For ``m`` chains of ``n`` draws (Vehtari et al., Sec. 4.1 and 4.2, their Eqs. 1-
   chain means (ddof 1), R̂ = √(((N − 1)/N · W + B/N) / W) (Gelman and Rubin's potential
   scale reduction, their Eq. 3-4);
 * bulk and tail: R̂ of the draws (bulk) and of the draws folded about their pooled median,
-  |x − median| (tail: it sees chains of equal location and different scale); the
-  diagnostic is the larger.
+  the absolute deviations abs(x − median) (tail: it sees chains of equal location and
+  different scale); the diagnostic is the larger.
 """
 
 from __future__ import annotations

@@ -216,12 +216,12 @@ def clean_errors(func: F) -> F:
             return func(*args, **kwargs)
         except click.exceptions.Exit:
             raise
-        except click.ClickException:
-            raise
-        except (TapgrowthError, OSError) as exc:
+        except (TapgrowthError, OSError) as exc:  # before click's: a FixError is both
             if _debug_requested():
                 raise
             fail(str(exc).replace("\n", " "))
+        except click.ClickException:
+            raise
         except Exception as exc:
             if _debug_requested():
                 raise

@@ -419,6 +419,18 @@ def rates(
         click.echo(f"wrote {', '.join(f'{out_dir}/{w}' for w in written)}")
 
 
+class FixError(ParameterError, click.BadParameter):
+    """A bad ``--fix`` item: a :class:`~tapgrowth.errors.ParameterError`, so that the command
+    says it in one line (exit 2) instead of click's usage block, and still the
+    :class:`click.BadParameter` that :func:`_parse_fix` raised before."""
+
+    def __init__(self, message: str) -> None:
+        click.BadParameter.__init__(self, message)
+
+    def __str__(self) -> str:
+        return self.message
+
+
 def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
     """``--fix NAME=VALUE`` items; ``model`` one model or ``M1,M2,...`` (any has NAME)."""
     from tapgrowth.analysis.fit_models import fit_model
@@ -432,15 +444,15 @@ def _parse_fix(items: tuple[str, ...], model: str) -> dict[str, float]:
         name, sep, value = item.partition("=")
         name = name.strip()
         if not sep or not value.strip():
-            raise ParameterError(f"--fix {item!r}: expected NAME=VALUE")
+            raise FixError(f"--fix {item!r}: expected NAME=VALUE")
         if name not in units:
-            raise ParameterError(f"--fix {name!r}: model {model} has parameters {', '.join(units)}")
+            raise FixError(f"--fix {name!r}: model {model} has parameters {', '.join(units)}")
         try:
             out[name] = parse_quantity(
                 value.strip(), units[name].replace("^", "**"), name=f"--fix {name}"
             )
         except UnitError as exc:
-            raise ParameterError(f"--fix: {exc}") from None
+            raise FixError(f"--fix: {exc}") from None
     return out
 
 
