@@ -33,37 +33,14 @@ import sys
 import tempfile
 import time
 import urllib.request
+from pathlib import Path
 from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
 
-#: installs the probe: every ColumnDataSource with an ``amplitude`` column reports its next
-#: change after a key press; ``window.__tgLatency`` gets the ms from keydown to 2 frames later
-PROBE_JS = """
-() => {
-  if (window.__tgProbe) { window.__tgLatency = null; window.__tgKey = null; return true; }
-  const doc = window.Bokeh.documents[0];
-  const all = doc._all_models instanceof Map ? [...doc._all_models.values()]
-                                              : Object.values(doc._all_models);
-  const sources = all.filter((m) => m.data && m.data.amplitude !== undefined);
-  window.__tgLatency = null;
-  window.__tgKey = null;
-  document.addEventListener("keydown", () => {
-    if (window.__tgKey === null) window.__tgKey = performance.now();
-  }, {capture: true});
-  for (const s of sources) {
-    s.change.connect(() => {
-      const t0 = window.__tgKey;
-      if (t0 === null || window.__tgLatency !== null) return;
-      requestAnimationFrame(() => requestAnimationFrame(() => {
-        if (window.__tgLatency === null) window.__tgLatency = performance.now() - t0;
-      }));
-    });
-  }
-  window.__tgProbe = sources.length;
-  return sources.length > 0;
-}
-"""
+# the latency probe of the browser test (tests/app/app_support.py), one copy for both
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests" / "app"))
+from app_support import PROBE_JS  # noqa: E402
 
 
 def press_latency(
